@@ -30,7 +30,9 @@ def _at_least(lo: int, field: str):
         try:
             v = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"{field} must be an integer >= {lo}, got {text!r}") from None
+            raise argparse.ArgumentTypeError(
+                f"{field} must be an integer >= {lo}, got {text!r}"
+            ) from None
         if v < lo:
             raise argparse.ArgumentTypeError(f"{field} must be an integer >= {lo}, got {v}")
         return v
@@ -39,11 +41,21 @@ def _at_least(lo: int, field: str):
 
 
 def _world_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--robots", type=_at_least(1, "robots"), default=50, help="population N (default 50)")
-    p.add_argument("--targets", type=_at_least(1, "targets"), default=10, help="targets M (default 10)")
-    p.add_argument("--collect", type=_at_least(1, "collect"), default=10, help="work units a target needs")
-    p.add_argument("--obstacles", type=_at_least(0, "obstacles"), default=0, help="1 x 1 obstacle cells")
-    p.add_argument("--seed", type=_at_least(0, "seed"), default=0, help="base seed of maps and runs")
+    p.add_argument(
+        "--robots", type=_at_least(1, "robots"), default=50, help="population N (default 50)"
+    )
+    p.add_argument(
+        "--targets", type=_at_least(1, "targets"), default=10, help="targets M (default 10)"
+    )
+    p.add_argument(
+        "--collect", type=_at_least(1, "collect"), default=10, help="work units a target needs"
+    )
+    p.add_argument(
+        "--obstacles", type=_at_least(0, "obstacles"), default=0, help="1 x 1 obstacle cells"
+    )
+    p.add_argument(
+        "--seed", type=_at_least(0, "seed"), default=0, help="base seed of maps and runs"
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -53,7 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     sim = sub.add_parser("simulate", help="run episodes of one strategy; last line: JSON summary")
-    sim.add_argument("--strategy", required=True, choices=names(), metavar="{" + ",".join(names()) + "}")
+    sim.add_argument(
+        "--strategy", required=True, choices=names(), metavar="{" + ",".join(names()) + "}"
+    )
     sim.add_argument("--weights", type=Path, default=None, help="network weights (strategy mlp)")
     _world_args(sim)
     sim.add_argument("--maps", type=_at_least(1, "maps"), default=40)
@@ -68,7 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
     ren.add_argument("--out", type=Path, default=Path("world.png"), help="PNG (or PDF) to write")
 
     ben = sub.add_parser("bench", help="throughput in robot-steps per second, as JSON")
-    ben.add_argument("--strategies", default=None, help="comma-separated (default: all hand-written)")
+    ben.add_argument(
+        "--strategies", default=None, help="comma-separated (default: all hand-written)"
+    )
     ben.add_argument("--robots", type=_at_least(1, "robots"), default=50)
     ben.add_argument("--maps", type=_at_least(1, "maps"), default=40)
     ben.add_argument("--runs-per-map", type=_at_least(1, "runs-per-map"), default=25)
@@ -93,7 +109,12 @@ def _simulate(a: argparse.Namespace) -> None:
         import pandas as pd
 
         df = pd.DataFrame(
-            {"map": res.maps, "run": res.runs, "iterations": res.iterations, "censored": res.censored}
+            {
+                "map": res.maps,
+                "run": res.runs,
+                "iterations": res.iterations,
+                "censored": res.censored,
+            }
         )
         atomic_write(a.out, lambda p: df.to_csv(p, index=False))
     print(json.dumps(res.summary()))
@@ -105,7 +126,11 @@ def _render(a: argparse.Namespace) -> None:
 
     world = World(robots=a.robots, targets=a.targets, collect=a.collect, obstacles=a.obstacles)
     render_world(world, seed=a.seed, map_index=a.map, out=a.out)
-    print(json.dumps({"out": str(a.out), "robots": a.robots, "targets": a.targets, "obstacles": a.obstacles}))
+    print(
+        json.dumps(
+            {"out": str(a.out), "robots": a.robots, "targets": a.targets, "obstacles": a.obstacles}
+        )
+    )
 
 
 def _bench(a: argparse.Namespace) -> None:
@@ -115,7 +140,9 @@ def _bench(a: argparse.Namespace) -> None:
     names = a.strategies.split(",") if a.strategies else None
     for n in names or []:
         if n not in REGISTRY:
-            raise UsageError(f"strategies: {n!r} is not known (allowed: {', '.join(sorted(REGISTRY))})")
+            raise UsageError(
+                f"strategies: {n!r} is not known (allowed: {', '.join(sorted(REGISTRY))})"
+            )
     out = bench.run(names, robots=a.robots, maps=a.maps, runs_per_map=a.runs_per_map,
                     workers=a.workers, repeats=a.repeats)  # fmt: skip
     print(json.dumps(out))

@@ -31,7 +31,7 @@ COMPACT_SHARE = 0.2
 
 @dataclass
 class Step:
-    """What a strategy sees and fills at one iteration (all arrays: leading axis = live episodes)."""
+    """What a strategy sees and fills at one iteration (arrays: leading axis = live episodes)."""
 
     world: World
     it: int
@@ -68,9 +68,16 @@ class Episodes:
         """maps x runs_per_map episodes, map-major; keys depend on (seed, map, run) only."""
         m_idx = np.repeat(np.arange(first_map, first_map + maps), runs_per_map)
         r_idx = np.tile(np.arange(runs_per_map), maps)
-        keys = np.concatenate(
-            [rng.episode_keys(seed, RUN_LABEL, m, count=runs_per_map) for m in range(first_map, first_map + maps)]
-        ) if maps else np.empty(0, np.uint64)
+        keys = (
+            np.concatenate(
+                [
+                    rng.episode_keys(seed, RUN_LABEL, m, count=runs_per_map)
+                    for m in range(first_map, first_map + maps)
+                ]
+            )
+            if maps
+            else np.empty(0, np.uint64)
+        )
         return cls(maps=m_idx, runs=r_idx, keys=keys)
 
     def __len__(self) -> int:
@@ -102,7 +109,9 @@ def run_batch(
     maps = {int(k): make_map(world, seed, int(k)) for k in np.unique(episodes.maps)}
     tx = np.stack([maps[int(k)].targets[:, 0] for k in episodes.maps])
     ty = np.stack([maps[int(k)].targets[:, 1] for k in episodes.maps])
-    obst = np.stack([maps[int(k)].obstacles for k in episodes.maps]).reshape(n_ep, world.obstacles, 2)
+    obst = np.stack([maps[int(k)].obstacles for k in episodes.maps]).reshape(
+        n_ep, world.obstacles, 2
+    )
     arr = {
         "x": np.tile(gx, (n_ep, 1)),
         "y": np.tile(gy, (n_ep, 1)),
@@ -215,7 +224,9 @@ class Result:
             "dI": round(self.dI, 3),
             "censored": int(self.censored.sum()),
             "seconds": round(self.seconds, 3),
-            "robot_steps_per_s": round(self.robot_steps / self.seconds, 1) if self.seconds > 0 else None,
+            "robot_steps_per_s": round(self.robot_steps / self.seconds, 1)
+            if self.seconds > 0
+            else None,
         }
 
 
@@ -279,7 +290,13 @@ def simulate(
     if runs_per_map < 1:
         raise ParameterError(f"runs_per_map={runs_per_map} is out of range (an integer >= 1)")
     if world is None:
-        world = World(robots=robots, targets=targets, collect=collect, obstacles=obstacles, max_iters=max_iters)
+        world = World(
+            robots=robots,
+            targets=targets,
+            collect=collect,
+            obstacles=obstacles,
+            max_iters=max_iters,
+        )
     if isinstance(strategy, Strategy):
         strat = strategy
     else:

@@ -28,7 +28,11 @@ def fitness_image(world: World, targets: np.ndarray, resolution: int = 500) -> n
 
 
 def render_world(
-    world: World, seed: int = 0, map_index: int = 0, out: str | os.PathLike = "world.png", dpi: int = 150
+    world: World,
+    seed: int = 0,
+    map_index: int = 0,
+    out: str | os.PathLike = "world.png",
+    dpi: int = 150,
 ) -> None:
     """Targets (red) with their fitness rings, obstacles (black), the start grid (green)."""
     m = make_map(world, seed, map_index)
@@ -52,5 +56,7 @@ def render_world(
     ax.set_title(f"{world.targets} targets, {world.robots} robots (seed {seed}, map {map_index})")
     ax.legend(loc="upper right", fontsize=7)
     fig.tight_layout()
-    atomic_write(out, lambda p: fig.savefig(p, dpi=dpi, format=p.suffix.lstrip(".").split(".")[-1] or "png"))
+    atomic_write(
+        out, lambda p: fig.savefig(p, dpi=dpi, format=p.suffix.lstrip(".").split(".")[-1] or "png")
+    )
     plt.close(fig)

@@ -37,13 +37,13 @@ def _mix(z: np.uint64) -> np.uint64:
 @nb.njit(inline="always", cache=True)
 def robot_stream(key: np.uint64, it: int, robot: int) -> np.uint64:
     """The state shared by all slots of one robot at one iteration (see :func:`uniform`)."""
-    return _mix(_mix(key ^ np.uint64(it)) ^ np.uint64(robot))
+    return _mix(_mix(np.uint64(key) ^ np.uint64(it)) ^ np.uint64(robot))
 
 
 @nb.njit(inline="always", cache=True)
 def uniform_at(base: np.uint64, slot: int) -> float:
     """U[0, 1) for one slot of a :func:`robot_stream`; equals ``uniform(key, it, robot, slot)``."""
-    return float(_mix(base ^ np.uint64(slot)) >> _S11) * _INV53
+    return float(_mix(np.uint64(base) ^ np.uint64(slot)) >> _S11) * _INV53
 
 
 @nb.njit(inline="always", cache=True)
@@ -66,4 +66,6 @@ def episode_keys(seed: int, *labels: int, count: int) -> np.ndarray:
 
 def stream(seed: int, *labels: int) -> np.random.Generator:
     """A numpy Generator for set-up work (maps, obstacles) keyed by declared values."""
-    return np.random.default_rng(np.random.SeedSequence(entropy=int(seed), spawn_key=tuple(map(int, labels))))
+    return np.random.default_rng(
+        np.random.SeedSequence(entropy=int(seed), spawn_key=tuple(map(int, labels)))
+    )

@@ -105,7 +105,7 @@ def sense(
     sense_radius, target_radius, ring_width, rings,
     out_feat, out_fit, out_seen,
 ):  # fmt: skip
-    """Fill ``out_feat`` (E, N, 30), ``out_fit`` (E, N) and ``out_seen`` (E, N) for iteration ``it``.
+    """Fill ``out_feat`` (E, N, 30), ``out_fit`` and ``out_seen`` (E, N) for iteration ``it``.
 
     All inputs are structure-of-arrays with a leading episode axis; ``keys`` (E,) are the
     episodes' random-stream keys; finished episodes (``active`` False) are skipped.
@@ -113,8 +113,9 @@ def sense(
     n_ep, n_rob = x.shape
     r2 = sense_radius * sense_radius
     mem = hist_x.shape[2]
-    d2s = np.empty(n_rob)
-    nbr = np.empty(n_rob + 1, dtype=np.int64)
+    nbr = np.empty(n_rob, dtype=np.int64)
+    rank = np.empty(n_rob, dtype=np.int64)
+    xs = np.empty(n_rob)
     for e in range(n_ep):
         if not active[e]:
             continue
@@ -126,9 +127,15 @@ def sense(
         tye = ty[e]
         ale = alive[e]
         fme = out_feat[e]
+        order = np.argsort(xe)
+        for p in range(n_rob):
+            rank[order[p]] = p
+            xs[p] = xe[order[p]]
         # Fitness and own perception first: neighbours report them (synchronous update).
         for i in range(n_rob):
-            fe[i], se[i] = fitness_and_target(xe[i], ye[i], txe, tye, ale, ring_width, rings, target_radius)
+            fe[i], se[i] = fitness_and_target(
+                xe[i], ye[i], txe, tye, ale, ring_width, rings, target_radius
+            )
         for i in range(n_rob):
             xi = xe[i]
             yi = ye[i]
@@ -136,16 +143,21 @@ def sense(
             fme[i, F_TSTATE] = tstate[e, i]
             fme[i, F_VX] = vx[e, i]
             fme[i, F_VY] = vy[e, i]
-            for j in range(n_rob):  # branch-free, so that it vectorises
-                dx = xe[j] - xi
-                dy = ye[j] - yi
-                d2s[j] = dx * dx + dy * dy
-            d2s[i] = np.inf
+            # Candidates: robots within r in x, found by walking the x-sorted order outwards.
+            p = rank[i]
             n_nb = 0
-            for j in range(n_rob):  # branch-free compaction of the neighbour indices
-                nbr[n_nb] = j
-                n_nb += d2s[j] <= r2
+            q = p - 1
+            while q >= 0 and xs[q] >= xi - sense_radius:
+                nbr[n_nb] = order[q]
+                n_nb += 1
+                q -= 1
+            q = p + 1
+            while q < n_rob and xs[q] <= xi + sense_radius:
+                nbr[n_nb] = order[q]
+                n_nb += 1
+                q += 1
             # Neighbourhood: counts, sectors, best and worst, nearest reporter of a target.
+            # Ties are broken by the lower robot index, so the scan order does not matter.
             cnt = 0
             up = 0
             down = 0
@@ -159,12 +171,14 @@ def sense(
             wf = 0.0
             rj = -1
             rd2 = 0.0
-            for q in range(n_nb):
-                j = nbr[q]
-                d2 = d2s[j]
-                cnt += 1
+            for c in range(n_nb):
+                j = nbr[c]
                 dx = xe[j] - xi
                 dy = ye[j] - yi
+                d2 = dx * dx + dy * dy
+                if d2 > r2:
+                    continue
+                cnt += 1
                 adx = abs(dx)
                 if dy > adx:
                     up += 1
@@ -175,15 +189,15 @@ def sense(
                 else:
                     left += 1
                 fj = fe[j]
-                if bj < 0 or fj > bf or (fj == bf and d2 < bd2):
+                if bj < 0 or fj > bf or (fj == bf and (d2 < bd2 or (d2 == bd2 and j < bj))):
                     bj = j
                     bd2 = d2
                     bf = fj
-                if wj < 0 or fj < wf or (fj == wf and d2 < wd2):
+                if wj < 0 or fj < wf or (fj == wf and (d2 < wd2 or (d2 == wd2 and j < wj))):
                     wj = j
                     wd2 = d2
                     wf = fj
-                if se[j] >= 0 and (rj < 0 or d2 < rd2):
+                if se[j] >= 0 and (rj < 0 or d2 < rd2 or (d2 == rd2 and j < rj)):
                     rj = j
                     rd2 = d2
             # Target information (§3.3): own perception first, then the nearest reporter.
@@ -245,4 +259,3 @@ def sense(
 
 def empty_features(n_ep: int, n_rob: int) -> np.ndarray:
     return np.zeros((n_ep, n_rob, N_FEATURES), dtype=np.float64)
-

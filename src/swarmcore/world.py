@@ -61,7 +61,9 @@ class World:
         }
         for name, ok in checks.items():
             if not ok:
-                raise ParameterError(f"{name}={getattr(self, name)!r} is out of range ({_RANGES[name]})")
+                raise ParameterError(
+                    f"{name}={getattr(self, name)!r} is out of range ({_RANGES[name]})"
+                )
 
     @property
     def influence_radius(self) -> float:

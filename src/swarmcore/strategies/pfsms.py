@@ -46,11 +46,43 @@ import math
 import numba as nb
 
 from ..sensing import (
-    F_FOUND, F_FIT, F_HBEST_F, F_HBEST_X, F_HBEST_Y, F_HIST_N, F_HWORST_F, F_HWORST_X,
-    F_HWORST_Y, F_NB, F_NBEST_F, F_NBEST_X, F_NBEST_Y, F_NWORST_F, F_NWORST_X, F_NWORST_Y,
-    F_DOWN, F_LEFT, F_RAND, F_RIGHT, F_STATE, F_TGT_X, F_TGT_Y, F_TSTATE, F_UP, F_VX, F_VY,
+    F_DOWN,
+    F_FIT,
+    F_FOUND,
+    F_HBEST_F,
+    F_HBEST_X,
+    F_HBEST_Y,
+    F_HIST_N,
+    F_HWORST_F,
+    F_HWORST_X,
+    F_HWORST_Y,
+    F_LEFT,
+    F_NB,
+    F_NBEST_F,
+    F_NBEST_X,
+    F_NBEST_Y,
+    F_NWORST_F,
+    F_NWORST_X,
+    F_NWORST_Y,
+    F_RAND,
+    F_RIGHT,
+    F_STATE,
+    F_TGT_X,
+    F_TGT_Y,
+    F_TSTATE,
+    F_UP,
+    F_VX,
+    F_VY,
 )  # fmt: skip
-from .common import DIFFUSION, PROCESSING, SEARCH, TWO_PI, least_crowded_heading, triangulate, wrap_heading
+from .common import (
+    DIFFUSION,
+    PROCESSING,
+    SEARCH,
+    TWO_PI,
+    least_crowded_heading,
+    triangulate,
+    wrap_heading,
+)
 
 #: The paper's §3.3 / §5.1 values.
 DEFAULTS = {"p_ini": 0.9997, "w": 0.55, "t_b": 2.3}
@@ -122,7 +154,9 @@ def decide(f, p_ini, w, t_b, target_radius):
     if state != PROCESSING and r1 < p_ini ** (f[F_TSTATE] + 1.0):  # rule 4
         if state == DIFFUSION:
             if vx == 0.0 and vy == 0.0:
-                return least_crowded_heading(f[F_UP], f[F_DOWN], f[F_LEFT], f[F_RIGHT], r3, r4), state
+                return least_crowded_heading(
+                    f[F_UP], f[F_DOWN], f[F_LEFT], f[F_RIGHT], r3, r4
+                ), state
             return wrap_heading(math.atan2(vy, vx)), state
         return _search_heading(f, w, r3), state
     n = f[F_NB]  # rule 5
@@ -133,7 +167,9 @@ def decide(f, p_ini, w, t_b, target_radius):
 
 
 @nb.njit(cache=True)
-def decide_all(feat, active, p_ini, w, t_b, target_radius, speed, out_heading, out_state, out_speed):
+def decide_all(
+    feat, active, p_ini, w, t_b, target_radius, speed, out_heading, out_state, out_speed
+):
     """PFSMS for every robot of every episode: feat (E, N, 30) -> heading, state, speed."""
     n_ep, n_rob, _ = feat.shape
     for e in range(n_ep):

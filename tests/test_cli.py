@@ -1,0 +1,58 @@
+"""The command line: JSON summaries, per-episode CSV, one-line errors with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+from swarmcore.cli import main
+
+
+def test_simulate_prints_json_summary_last_and_writes_rows(tmp_path, capsys):
+    out = tmp_path / "runs.csv"
+    rc = main(["simulate", "--strategy", "pfsms", "--robots", "10", "--targets", "2", "--maps", "2",
+               "--runs-per-map", "3", "--workers", "1", "--out", str(out)])  # fmt: skip
+    assert rc == 0
+    summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    for key in ["strategy", "robots", "targets", "collect", "obstacles", "episodes", "mI", "dI",
+                "censored", "seconds", "robot_steps_per_s"]:  # fmt: skip
+        assert key in summary
+    rows = pd.read_csv(out)
+    assert len(rows) == 6 == summary["episodes"]
+    assert rows["iterations"].mean() == pytest.approx(summary["mI"], abs=1e-3)
+    assert list(tmp_path.iterdir()) == [out]  # no temporary file left behind
+
+
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        (["simulate", "--strategy", "nosuch"], "strategy"),
+        (["simulate", "--strategy", "pfsms", "--robots", "0"], "robots"),
+        (["simulate", "--strategy", "pfsms", "--targets", "0"], "targets"),
+        (["simulate", "--strategy", "pfsms", "--maps", "0"], "maps"),
+        (["simulate", "--strategy", "pfsms", "--robots", "many"], "robots"),
+        (["simulate", "--strategy", "mlp"], "weights"),
+        (["bench", "--strategies", "pfsms,nosuch"], "strategies"),
+    ],
+)
+def test_bad_input_one_line_exit_2(args, field, capsys, tmp_path):
+    out = tmp_path / "runs.csv"
+    assert main([*args, "--out", str(out)] if args[0] == "simulate" else args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and field in err[0] and err[0].startswith("swarmcore: error:")
+    assert not out.exists()
+
+
+def test_the_installed_command_exits_2_without_traceback():
+    cmd = [sys.executable, "-m", "swarmcore", "simulate", "--strategy", "pfsms", "--robots", "-3"]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    assert p.returncode == 2
+    assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
+
+
+def test_render_writes_a_png(tmp_path, capsys):
+    out = tmp_path / "fig2.png"
+    assert main(["render", "--obstacles", "100", "--out", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
