@@ -1,0 +1,618 @@
+"""The Guided Fireworks Algorithm (GFWA) of the paper's second stage, with an ask/tell interface.
+
+The paper (§4.3.2-4.3.3) fine-tunes the 258 last-layer parameters of the RNS network with GFWA
+(Li, Zheng & Tan, IEEE TEVC 2017): 1 firework, 11 sparks, initial explosion amplitude 3e-3,
+fitness = mean iterations over 40 maps x 25 runs. The paper does not restate the algorithm; the
+operators below follow ``research/gfwa.md`` §1.2-1.4 (paraphrased from the GFWA paper and the
+same lab's dynFWA / BBFWA / LoTFWA code):
+
+1. explosion: ``sparks`` points, every coordinate offset by U[-A, A] around the firework;
+2. coordinates that leave the bounds (if any) are re-drawn uniformly inside them;
+3. guiding spark: ``G = X + mean(best k sparks) - mean(worst k sparks)``, ``k = floor(sigma *
+   sparks)`` (at least 1). Best minus worst: two public ports have the sign reversed, so their
+   guiding spark points uphill (gfwa.md §1.4); the tests check the direction;
+4. elitist selection: the new firework is the best of {firework, sparks, guiding spark};
+5. amplitude ``A *= ca`` if the firework strictly improved, ``A *= cr`` otherwise.
+
+The guiding spark needs the ranks of this generation's sparks, so a generation asks twice: the
+sparks (one batch of ``sparks`` candidates), then the guiding spark (one candidate). Each ask is
+meant to be evaluated in one call. The very first ask is ``x0`` itself. The budget counts
+function evaluations, x0's included; a generation (``sparks + 1`` evaluations) starts only if it
+fits in what is left, so a budget is an upper bound.
+
+:func:`minimize_sep_cma` runs pycma's separable CMA-ES behind the same ``f``/budget interface, for
+the comparison of gfwa.md §4.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .io import atomic_write
+from .world import ParameterError
+
+__all__ = [
+    "GFWA",
+    "MinimizeResult",
+    "guiding_vector",
+    "minimize",
+    "minimize_sep_cma",
+]
+
+Objective = Callable[[np.ndarray], Any]
+"""Maps a (k, d) float64 array of candidates to k values to minimise."""
+
+STATE_FORMAT = "swarmcore.gfwa/1"
+_PHASES = ("init", "sparks", "guide", "done")
+
+
+@dataclass(frozen=True)
+class MinimizeResult:
+    """Outcome of :func:`minimize` / :func:`minimize_sep_cma`.
+
+    ``history`` has one record per generation, generation 0 being the evaluation of x0; each
+    record holds at least ``generation``, ``evaluations`` (cumulative), ``best`` (best value so
+    far) and ``amplitude`` (GFWA: the explosion amplitude after the generation's update;
+    sep-CMA: the global step size sigma).
+    """
+
+    x: np.ndarray
+    fun: float
+    nfev: int
+    history: list[dict[str, Any]]
+    method: str
+    message: str = ""
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-able form (the point as a list of floats)."""
+        return {
+            "method": self.method,
+            "x": self.x.tolist(),
+            "fun": self.fun,
+            "nfev": self.nfev,
+            "message": self.message,
+            "history": self.history,
+            "extra": self.extra,
+        }
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def _as_point(x0: Any) -> np.ndarray:
+    x = np.array(x0, dtype=np.float64)
+    if x.ndim != 1 or x.size == 0:
+        raise ParameterError(f"x0 must be a non-empty 1-D array, got shape {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ParameterError("x0 must be finite")
+    return x
+
+
+def _check_budget(budget: Any) -> int:
+    if isinstance(budget, bool) or not isinstance(budget, int | np.integer) or budget < 1:
+        raise ParameterError(f"budget must be an integer >= 1 (evaluations), got {budget!r}")
+    return int(budget)
+
+
+def _check_seed(seed: Any) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
+        raise ParameterError(f"seed must be an integer >= 0, got {seed!r}")
+    return int(seed)
+
+
+def _check_positive(name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ParameterError(f"{name} must be finite and > 0, got {value!r}")
+    return v
+
+
+def _as_bounds(bounds: Any, d: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(lower, upper)``, each a scalar or a length-d sequence; None means unbounded."""
+    if bounds is None:
+        return None
+    try:
+        lower, upper = bounds
+    except (TypeError, ValueError):
+        raise ParameterError("bounds must be a pair (lower, upper) or None") from None
+    out = []
+    for name, b in (("lower", lower), ("upper", upper)):
+        arr = np.array(b, dtype=np.float64)
+        if arr.ndim == 0:
+            arr = np.full(d, float(arr))
+        if arr.shape != (d,):
+            raise ParameterError(
+                f"bounds {name} must be a scalar or have shape ({d},) like x0, got {arr.shape}"
+            )
+        if np.any(np.isnan(arr)):
+            raise ParameterError(f"bounds {name} must not contain NaN")
+        out.append(arr)
+    lo, hi = out
+    if not np.all(lo < hi):
+        raise ParameterError("bounds must have lower < upper in every coordinate")
+    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+        # The out-of-bounds mapping re-draws uniformly inside the box, which needs a finite box.
+        raise ParameterError("bounds must be finite (use bounds=None for an unbounded search)")
+    return lo, hi
+
+
+def _as_values(values: Any, k: int, what: str = "values") -> np.ndarray:
+    y = np.asarray(values, dtype=np.float64)
+    if y.size != k or y.ndim > 2:
+        raise ParameterError(f"{what} must hold {k} value(s), one per candidate, got {y.shape}")
+    y = y.reshape(k)
+    if np.any(np.isnan(y)):
+        raise ParameterError(f"{what} must not contain NaN")
+    return y
+
+
+# --------------------------------------------------------------------------- the operators
+
+
+def guide_count(sparks: int, sigma: float) -> int:
+    """``k = floor(sigma * sparks)``, at least 1 (gfwa.md §1.2.3; 2 for the paper's 11 sparks).
+
+    The small epsilon keeps e.g. 0.29 * 100 = 28.999999999999996 from flooring to 28.
+    """
+    return max(1, math.floor(sigma * sparks + 1e-9))
+
+
+def guiding_vector(sparks: np.ndarray, values: np.ndarray, sigma: float = 0.2) -> np.ndarray:
+    """GFWA's guiding vector: mean of the best k sparks minus mean of the worst k (minimisation).
+
+    ``sparks`` is (lambda, d), ``values`` their lambda fitness values (lower is better). Ties in
+    the values keep the sparks' order (stable sort), so the result is deterministic.
+    """
+    sparks = np.asarray(sparks, dtype=np.float64)
+    lam = sparks.shape[0]
+    k = guide_count(lam, sigma)
+    order = np.argsort(values, kind="stable")  # ascending: best first, since we minimise
+    return sparks[order[:k]].mean(axis=0) - sparks[order[-k:]].mean(axis=0)
+
+
+# --------------------------------------------------------------------------- ask/tell
+
+
+class GFWA:
+    """Guided Fireworks Algorithm with one firework, as an ask/tell optimiser (minimisation).
+
+    Use ``while not opt.done: opt.tell(f(opt.ask()))``. :meth:`ask` returns a (k, d) array:
+    x0 (k = 1) first, then per generation the sparks (k = ``sparks``) and the guiding spark
+    (k = 1). Asking again before telling returns the same candidates. :meth:`state_dict` /
+    :meth:`from_state` (and :meth:`save` / :meth:`load`) capture everything, the random
+    generator included, so a resumed run ends bit-identical to an uninterrupted one.
+    """
+
+    def __init__(
+        self,
+        x0: Any,
+        *,
+        budget: int,
+        amplitude: float,
+        sparks: int = 11,
+        sigma: float = 0.2,
+        ca: float = 1.2,
+        cr: float = 0.9,
+        bounds: Any = None,
+        seed: int = 0,
+    ) -> None:
+        x = _as_point(x0)
+        self.budget = _check_budget(budget)
+        self.amplitude0 = _check_positive("amplitude", amplitude)
+        if isinstance(sparks, bool) or not isinstance(sparks, int | np.integer) or sparks < 2:
+            # two sparks at least, or the best and worst sets of the guiding vector coincide
+            raise ParameterError(f"sparks must be an integer >= 2, got {sparks!r}")
+        self.sparks = int(sparks)
+        try:
+            self.sigma = float(sigma)
+        except (TypeError, ValueError):
+            raise ParameterError(f"sigma must be a number in (0, 0.5], got {sigma!r}") from None
+        if not (0.0 < self.sigma <= 0.5):
+            # sigma <= 0.5 keeps the best and worst k sparks disjoint
+            raise ParameterError(f"sigma must be in (0, 0.5], got {sigma!r}")
+        self.ca = _check_positive("ca", ca)
+        self.cr = _check_positive("cr", cr)
+        if self.ca < 1.0:
+            raise ParameterError(f"ca (amplitude factor on success) must be >= 1, got {ca!r}")
+        if self.cr > 1.0:
+            raise ParameterError(f"cr (amplitude factor on failure) must be <= 1, got {cr!r}")
+        self.bounds = _as_bounds(bounds, x.size)
+        if self.bounds is not None and not np.all((self.bounds[0] <= x) & (x <= self.bounds[1])):
+            raise ParameterError("x0 must lie inside bounds")
+        self.seed = _check_seed(seed)
+        self.x0 = x.copy()
+
+        self.rng = np.random.default_rng(np.random.SeedSequence(self.seed))
+        self.x = x.copy()
+        self.fx: float | None = None
+        self.amplitude = self.amplitude0
+        self.evaluations = 0
+        self.generation = 0
+        self.phase = "init"
+        self.pending: np.ndarray | None = None
+        self.spark_points: np.ndarray | None = None
+        self.spark_values: np.ndarray | None = None
+        self.history: list[dict[str, Any]] = []
+
+    # ----------------------------------------------------------------------- properties
+
+    @property
+    def dim(self) -> int:
+        return int(self.x.size)
+
+    @property
+    def done(self) -> bool:
+        """True once the budget cannot pay for another generation."""
+        return self.phase == "done"
+
+    def config(self) -> dict[str, Any]:
+        """The constructor's arguments, JSON-able (used to check a checkpoint's origin)."""
+        return {
+            "x0": self.x0.tolist(),
+            "budget": self.budget,
+            "amplitude": self.amplitude0,
+            "sparks": self.sparks,
+            "sigma": self.sigma,
+            "ca": self.ca,
+            "cr": self.cr,
+            "bounds": None if self.bounds is None else [b.tolist() for b in self.bounds],
+            "seed": self.seed,
+        }
+
+    # ----------------------------------------------------------------------- ask / tell
+
+    def ask(self) -> np.ndarray:
+        """The next candidates to evaluate, a (k, d) array (a copy)."""
+        if self.phase == "done":
+            raise RuntimeError("GFWA.ask: the evaluation budget is spent (check .done)")
+        if self.pending is None:
+            if self.phase == "init":
+                self.pending = self.x[None, :].copy()
+            elif self.phase == "sparks":
+                self.pending = self._explode()
+            else:  # "guide"
+                delta = guiding_vector(self.spark_points, self.spark_values, self.sigma)
+                self.pending = self._map_into_bounds((self.x + delta)[None, :])
+        return self.pending.copy()
+
+    def tell(self, values: Any) -> None:
+        """Report the values of the candidates of the last :meth:`ask`, in the same order."""
+        if self.pending is None:
+            raise RuntimeError("GFWA.tell: call ask() first")
+        y = _as_values(values, self.pending.shape[0])
+        cands = self.pending
+        self.pending = None
+        self.evaluations += y.size
+        if self.phase == "init":
+            self.fx = float(y[0])
+            self._record(accepted="init", improved=False, used=self.amplitude, extra={})
+            self._next_generation()
+        elif self.phase == "sparks":
+            self.spark_points, self.spark_values = cands, y
+            self.phase = "guide"
+        else:
+            self._select(cands[0], float(y[0]))
+
+    def _explode(self) -> np.ndarray:
+        # gfwa.md §1.2.1: all coordinates offset, uniform in [-A, A] (the GFWA-lineage code; the
+        # older dimension mask of EFWA/dynFWA is not used).
+        offsets = self.rng.uniform(-self.amplitude, self.amplitude, size=(self.sparks, self.dim))
+        return self._map_into_bounds(self.x + offsets)
+
+    def _map_into_bounds(self, pts: np.ndarray) -> np.ndarray:
+        # gfwa.md §1.2.2: an out-of-bounds coordinate is re-drawn uniformly inside the bounds.
+        if self.bounds is None:
+            return pts
+        lo = np.broadcast_to(self.bounds[0], pts.shape)
+        hi = np.broadcast_to(self.bounds[1], pts.shape)
+        out = (pts < lo) | (pts > hi)
+        n = int(out.sum())
+        if n:
+            pts = pts.copy()
+            pts[out] = lo[out] + (hi[out] - lo[out]) * self.rng.random(n)
+        return pts
+
+    def _select(self, guide: np.ndarray, f_guide: float) -> None:
+        # gfwa.md §1.2.4-5: elitist choice among {firework, sparks, guide}; the amplitude grows
+        # on a strict improvement, shrinks otherwise. On a tie the spark (told first) wins,
+        # and a candidate merely equal to the firework does not replace it.
+        ib = int(np.argmin(self.spark_values))
+        f_spark = float(self.spark_values[ib])
+        if f_guide < f_spark:
+            cand, f_cand, who = guide, f_guide, "guide"
+        else:
+            cand, f_cand, who = self.spark_points[ib], f_spark, "spark"
+        used = self.amplitude
+        guide_norm = float(np.linalg.norm(guide - self.x))  # |delta| (differs if bounds mapped G)
+        improved = f_cand < self.fx
+        if improved:
+            self.x, self.fx = cand.copy(), f_cand
+            self.amplitude = used * self.ca
+        else:
+            who = "none"
+            self.amplitude = used * self.cr
+        self.generation += 1
+        extra = {
+            "best_spark": f_spark,
+            "guide": f_guide,
+            "guide_norm": guide_norm,
+        }
+        self._record(accepted=who, improved=improved, used=used, extra=extra)
+        self.spark_points = self.spark_values = None
+        self._next_generation()
+
+    def _next_generation(self) -> None:
+        self.phase = "sparks" if self.evaluations + self.sparks + 1 <= self.budget else "done"
+
+    def _record(self, *, accepted: str, improved: bool, used: float, extra: dict) -> None:
+        rec = {
+            "generation": self.generation,
+            "evaluations": self.evaluations,
+            "best": self.fx,
+            "amplitude": self.amplitude,
+            "amplitude_used": used,
+            "improved": bool(improved),
+            "accepted": accepted,
+            "best_spark": None,
+            "guide": None,
+            "guide_norm": None,
+        }
+        rec.update(extra)
+        self.history.append(rec)
+
+    # ----------------------------------------------------------------------- results
+
+    def result(self) -> MinimizeResult:
+        """The best point so far (the firework), its value and the history."""
+        if self.fx is None:
+            raise RuntimeError("GFWA.result: x0 has not been evaluated yet")
+        return MinimizeResult(
+            x=self.x.copy(),
+            fun=float(self.fx),
+            nfev=self.evaluations,
+            history=[dict(r) for r in self.history],
+            method="gfwa",
+            message="budget spent" if self.done else "running",
+            extra={"amplitude": self.amplitude, "generations": self.generation},
+        )
+
+    # ----------------------------------------------------------------------- state
+
+    def state_dict(self) -> dict[str, Any]:
+        """Everything needed to resume, as plain JSON-able Python objects.
+
+        Floats survive ``json.dumps``/``json.loads`` exactly (shortest round-trip repr); the
+        PCG64 state is a dict of Python ints.
+        """
+
+        def arr(a: np.ndarray | None) -> list | None:
+            return None if a is None else a.tolist()
+
+        return {
+            "format": STATE_FORMAT,
+            "config": self.config(),
+            "x": self.x.tolist(),
+            "fx": self.fx,
+            "amplitude": self.amplitude,
+            "evaluations": self.evaluations,
+            "generation": self.generation,
+            "phase": self.phase,
+            "pending": arr(self.pending),
+            "spark_points": arr(self.spark_points),
+            "spark_values": arr(self.spark_values),
+            "rng": self.rng.bit_generator.state,
+            "history": [dict(r) for r in self.history],
+        }
+
+    @classmethod
+    def from_state(cls, state: dict[str, Any]) -> GFWA:
+        """Rebuild an optimiser from :meth:`state_dict` (or its JSON round trip)."""
+        if not isinstance(state, dict) or state.get("format") != STATE_FORMAT:
+            raise ParameterError(f"state must be a dict from GFWA.state_dict() ({STATE_FORMAT})")
+        if state.get("phase") not in _PHASES:
+            raise ParameterError(f"state phase must be one of {_PHASES}, got {state['phase']!r}")
+        cfg = state["config"]
+        opt = cls(cfg["x0"], **{k: v for k, v in cfg.items() if k != "x0"})
+
+        def arr(a: list | None) -> np.ndarray | None:
+            return None if a is None else np.array(a, dtype=np.float64)
+
+        opt.x = np.array(state["x"], dtype=np.float64)
+        opt.fx = None if state["fx"] is None else float(state["fx"])
+        opt.amplitude = float(state["amplitude"])
+        opt.evaluations = int(state["evaluations"])
+        opt.generation = int(state["generation"])
+        opt.phase = state["phase"]
+        opt.pending = arr(state["pending"])
+        opt.spark_points = arr(state["spark_points"])
+        opt.spark_values = arr(state["spark_values"])
+        opt.rng.bit_generator.state = state["rng"]
+        opt.history = [dict(r) for r in state["history"]]
+        return opt
+
+    def save(self, path: str | os.PathLike) -> Path:
+        """Write :meth:`state_dict` as JSON, atomically (temporary file, then rename)."""
+        text = json.dumps(self.state_dict())
+        return atomic_write(path, lambda p: p.write_text(text))
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> GFWA:
+        """Read a state written by :meth:`save`."""
+        return cls.from_state(json.loads(Path(path).read_text()))
+
+
+# --------------------------------------------------------------------------- drivers
+
+
+def _evaluate(f: Objective, X: np.ndarray) -> np.ndarray:
+    return _as_values(f(X.copy()), X.shape[0], what="f's return value")
+
+
+def minimize(
+    f: Objective,
+    x0: Any,
+    *,
+    budget: int,
+    amplitude: float,
+    sparks: int = 11,
+    sigma: float = 0.2,
+    ca: float = 1.2,
+    cr: float = 0.9,
+    bounds: Any = None,
+    seed: int = 0,
+    checkpoint: str | os.PathLike | None = None,
+) -> MinimizeResult:
+    """Minimise ``f`` with GFWA from ``x0`` within ``budget`` function evaluations.
+
+    ``f`` maps a (k, d) array of candidates to k values; it is called once for x0, then twice
+    per generation (the ``sparks`` sparks, then the guiding spark). The paper's setting is
+    ``sparks=11, amplitude=3e-3`` (§4.3.3). ``bounds`` is None (the paper's weight space has
+    none) or ``(lower, upper)``, scalars or length-d arrays. With ``checkpoint`` set, the state
+    is saved there after every call of ``f``, and an existing checkpoint of the same run (same
+    arguments) is resumed; the result is then bit-identical to an uninterrupted run.
+    """
+    opt = GFWA(
+        x0,
+        budget=budget,
+        amplitude=amplitude,
+        sparks=sparks,
+        sigma=sigma,
+        ca=ca,
+        cr=cr,
+        bounds=bounds,
+        seed=seed,
+    )
+    if checkpoint is not None and Path(checkpoint).exists():
+        resumed = GFWA.load(checkpoint)
+        # compare through JSON so that e.g. int and float spellings of the same value agree
+        want, got = json.loads(json.dumps(opt.config())), resumed.config()
+        diff = sorted(k for k in want if want[k] != got.get(k))
+        if diff:
+            raise ParameterError(
+                f"checkpoint {os.fspath(checkpoint)} belongs to another run: differs in {diff}"
+            )
+        opt = resumed
+    while not opt.done:
+        opt.tell(_evaluate(f, opt.ask()))
+        if checkpoint is not None:
+            opt.save(checkpoint)
+    return opt.result()
+
+
+@contextlib.contextmanager
+def _global_numpy_rng(holder: dict[str, Any]) -> Iterator[None]:
+    """Run a block on the legacy global numpy RNG state kept in ``holder['state']``.
+
+    pycma samples from ``np.random`` (seeded by its 'seed' option). Swapping its state in and out
+    keeps it reproducible even if ``f`` or other code uses ``np.random`` in between, and leaves
+    the caller's global state untouched.
+    """
+    # the legacy global RNG is exactly what pycma uses, hence the noqa
+    caller = np.random.get_state()  # noqa: NPY002
+    if holder.get("state") is not None:
+        np.random.set_state(holder["state"])  # noqa: NPY002
+    try:
+        yield
+    finally:
+        holder["state"] = np.random.get_state()  # noqa: NPY002
+        np.random.set_state(caller)  # noqa: NPY002
+
+
+def minimize_sep_cma(
+    f: Objective,
+    x0: Any,
+    *,
+    budget: int,
+    sigma0: float,
+    popsize: int = 12,
+    seed: int = 0,
+) -> MinimizeResult:
+    """Minimise ``f`` with pycma's separable CMA-ES (``CMA_diagonal=True``), same interface.
+
+    gfwa.md §4: ``popsize=12`` mirrors GFWA's 12 evaluations per generation and ``sigma0=3e-3``
+    its amplitude. x0 is evaluated first (1 evaluation, as in GFWA), then one call of ``f``
+    per generation of ``popsize`` candidates while a whole generation fits in the budget.
+    The result is the best point ever evaluated.
+    """
+    import cma  # imported here: only this helper needs it
+
+    x = _as_point(x0)
+    budget = _check_budget(budget)
+    sigma0 = _check_positive("sigma0", sigma0)
+    if isinstance(popsize, bool) or not isinstance(popsize, int | np.integer) or popsize < 2:
+        raise ParameterError(f"popsize must be an integer >= 2, got {popsize!r}")
+    seed = _check_seed(seed)
+    # pycma treats seed 0 as "seed from the clock"; derive a fixed non-zero seed instead.
+    cma_seed = int(np.random.SeedSequence(seed).generate_state(1)[0]) % (2**31 - 2) + 1
+
+    best_x, best_f = x.copy(), float(_evaluate(f, x[None, :])[0])
+    evals = 1
+    history: list[dict[str, Any]] = [
+        {
+            "generation": 0,
+            "evaluations": 1,
+            "best": best_f,
+            "amplitude": sigma0,
+            "generation_best": best_f,
+        }
+    ]
+    holder: dict[str, Any] = {}
+    opts = {
+        "popsize": int(popsize),
+        "CMA_diagonal": True,
+        "seed": cma_seed,
+        "maxfevals": budget - 1,
+        "verbose": -9,
+        "verb_log": 0,
+        "verb_disp": 0,
+    }
+    with _global_numpy_rng(holder):
+        es = cma.CMAEvolutionStrategy(x.tolist(), sigma0, opts)
+    generation, message = 0, "budget spent"
+    while evals + popsize <= budget:
+        stop = es.stop()
+        if stop:
+            message = "pycma stopped: " + ", ".join(sorted(map(str, stop)))
+            break
+        with _global_numpy_rng(holder):
+            cands = es.ask()
+        X = np.array(cands, dtype=np.float64)
+        y = _evaluate(f, X)
+        evals += y.size
+        with _global_numpy_rng(holder):
+            es.tell(cands, y.tolist())
+        generation += 1
+        i = int(np.argmin(y))
+        if y[i] < best_f:
+            best_x, best_f = X[i].copy(), float(y[i])
+        history.append(
+            {
+                "generation": generation,
+                "evaluations": evals,
+                "best": best_f,
+                "amplitude": float(es.sigma),
+                "generation_best": float(y[i]),
+            }
+        )
+    return MinimizeResult(
+        x=best_x,
+        fun=best_f,
+        nfev=evals,
+        history=history,
+        method="sep-cma",
+        message=message,
+        extra={"sigma": float(es.sigma), "generations": generation, "cma_seed": cma_seed},
+    )

@@ -1,0 +1,196 @@
+"""The paper's statistics: rank-sum tests, Holm adjustment, slopes with confidence intervals.
+
+- :func:`ranksum`: the paper's "two-side Wilcoxon rank sum tests (with confidence level 95%)"
+  (§4.3.3, §5) on the 1000-run samples. The authors most likely used MATLAB's ``ranksum``;
+  ``research/gfwa.md`` §5 shows that ``scipy.stats.mannwhitneyu(..., method="asymptotic",
+  use_continuity=True)`` reproduces it (normal approximation, tie-corrected variance, 0.5
+  continuity correction), whereas ``scipy.stats.ranksums`` has neither correction.
+- :func:`holm`: Holm-Bonferroni adjusted p-values. The paper corrects for nothing; DESIGN.md §5
+  reports Holm-adjusted values beside the paper's uncorrected pairwise tests (gfwa.md §5).
+- :func:`slope`: the least-squares slopes of Figs. 12 and 15 (extra iterations per added target
+  / per added collection time), with a t-based confidence interval the paper does not give.
+- :func:`summarize`: mI and dI of the paper's tables (mean and standard deviation of the
+  iterations over the runs of one cell).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy import stats as _st
+
+from .world import ParameterError
+
+__all__ = ["RankSum", "Slope", "Summary", "holm", "ranksum", "slope", "summarize"]
+
+
+def _sample(values: Any, name: str, *, min_size: int = 1) -> np.ndarray:
+    """A 1-D float64 copy of ``values``, checked for emptiness, shape and NaN/inf."""
+    a = np.asarray(values, dtype=np.float64)
+    if a.ndim != 1:
+        raise ParameterError(f"{name} must be 1-D, got shape {a.shape}")
+    if a.size < min_size:
+        raise ParameterError(f"{name} must hold at least {min_size} value(s), got {a.size}")
+    if not np.all(np.isfinite(a)):
+        raise ParameterError(f"{name} must be finite (no NaN or inf)")
+    return a
+
+
+# --------------------------------------------------------------------------- rank-sum test
+
+
+@dataclass(frozen=True)
+class RankSum:
+    """Two-sided Wilcoxon rank-sum test of ``a`` against ``b``.
+
+    ``statistic`` is scipy's U of ``a``; ``ranksum`` (W = U + n_a(n_a+1)/2) and ``z`` are the
+    rank sum of ``a`` and its continuity-corrected z score (negative when ``a`` tends to be
+    smaller). They equal MATLAB's ``stats.ranksum`` and ``stats.zval`` when n_a <= n_b (MATLAB
+    reports them for the smaller sample; the paper's samples have equal sizes). The p-value
+    does not depend on the order.
+    """
+
+    statistic: float
+    pvalue: float
+    ranksum: float
+    z: float
+    n_a: int
+    n_b: int
+
+    def significant(self, alpha: float = 0.05) -> bool:
+        """Whether the two-sided test rejects at level ``alpha`` (the paper's 95%)."""
+        return bool(self.pvalue < alpha)
+
+
+def ranksum(a: Any, b: Any) -> RankSum:
+    """Two-sided Wilcoxon rank-sum (Mann-Whitney U) test, matching MATLAB's ``ranksum``.
+
+    Always the normal approximation with tie correction and continuity correction: MATLAB uses
+    it for all but small samples, and the paper's samples have 1000 runs each. (For small
+    samples without ties MATLAB would use the exact distribution instead; this function does
+    not.) If every value in both samples is equal the p-value is 1.
+    """
+    x = _sample(a, "a")
+    y = _sample(b, "b")
+    n1, n2 = x.size, y.size
+    res = _st.mannwhitneyu(x, y, alternative="two-sided", method="asymptotic", use_continuity=True)
+    u = float(res.statistic)
+    # MATLAB's z: centre, continuity-correct towards 0, divide by the tie-corrected sd.
+    ranks = _st.rankdata(np.concatenate([x, y]))
+    _, counts = np.unique(ranks, return_counts=True)
+    n = n1 + n2
+    tie = float(np.sum(counts.astype(np.float64) ** 3 - counts))
+    var = n1 * n2 / 12.0 * ((n + 1) - tie / (n * (n - 1)))
+    centred = u - n1 * n2 / 2.0
+    if var > 0:
+        z = (centred - 0.5 * np.sign(centred)) / math.sqrt(var)
+        p = float(res.pvalue)
+    else:  # all values tied: no evidence of a difference
+        z, p = 0.0, 1.0
+    return RankSum(
+        statistic=u,
+        pvalue=p,
+        ranksum=u + n1 * (n1 + 1) / 2.0,
+        z=float(z),
+        n_a=n1,
+        n_b=n2,
+    )
+
+
+# --------------------------------------------------------------------------- Holm
+
+
+def holm(pvalues: Any) -> np.ndarray:
+    """Holm-Bonferroni adjusted p-values, in the input order.
+
+    With the m p-values sorted ascending, p_(i) becomes max over j <= i of (m - j + 1) p_(j),
+    clipped at 1 (Holm 1979); rejecting where the adjusted value is < alpha is Holm's step-down
+    procedure at family-wise level alpha.
+    """
+    p = _sample(pvalues, "pvalues")
+    if np.any((p < 0) | (p > 1)):
+        raise ParameterError("pvalues must lie in [0, 1]")
+    m = p.size
+    order = np.argsort(p, kind="stable")
+    scaled = (m - np.arange(m)) * p[order]
+    adjusted = np.minimum(np.maximum.accumulate(scaled), 1.0)
+    out = np.empty(m)
+    out[order] = adjusted
+    return out
+
+
+# --------------------------------------------------------------------------- slope
+
+
+@dataclass(frozen=True)
+class Slope:
+    """Least-squares line ``y = intercept + slope * x`` and the slope's confidence interval."""
+
+    slope: float
+    intercept: float
+    ci_low: float
+    ci_high: float
+    stderr: float
+    n: int
+    level: float
+
+
+def slope(x: Any, y: Any, *, level: float = 0.95) -> Slope:
+    """Ordinary least-squares slope of ``y`` on ``x`` with a ``level`` confidence interval.
+
+    The interval is slope +- t_{(1+level)/2, n-2} * stderr, stderr = sqrt(s^2 / Sxx) with the
+    residual variance s^2 on n - 2 degrees of freedom (classical normal-error model). Needs at
+    least 3 points and at least two distinct x.
+    """
+    xs = _sample(x, "x", min_size=3)
+    ys = _sample(y, "y")
+    if ys.size != xs.size:
+        raise ParameterError(f"x and y must have the same length, got {xs.size} and {ys.size}")
+    if not (0.0 < level < 1.0):
+        raise ParameterError(f"level must be in (0, 1), got {level!r}")
+    n = xs.size
+    xm, ym = xs.mean(), ys.mean()
+    dx = xs - xm
+    sxx = float(dx @ dx)
+    if sxx == 0.0:
+        raise ParameterError("x must contain at least two distinct values")
+    b = float(dx @ (ys - ym)) / sxx
+    a = float(ym - b * xm)
+    resid = ys - (a + b * xs)
+    s2 = float(resid @ resid) / (n - 2)
+    se = math.sqrt(s2 / sxx)
+    half = float(_st.t.ppf(0.5 + level / 2.0, n - 2)) * se
+    return Slope(
+        slope=b, intercept=a, ci_low=b - half, ci_high=b + half, stderr=se, n=n, level=level
+    )
+
+
+# --------------------------------------------------------------------------- mI, dI
+
+
+@dataclass(frozen=True)
+class Summary:
+    """mI and dI of the paper's tables, with the sample size and the standard error of mI."""
+
+    mI: float
+    dI: float
+    n: int
+    sem: float
+
+
+def summarize(iterations: Any) -> Summary:
+    """Mean (mI), sample standard deviation (dI, ddof=1), count and standard error of the mean.
+
+    Censored episodes (the iteration cap) are whatever the caller passes; they are neither
+    dropped nor flagged here. With a single value dI and sem are NaN.
+    """
+    a = _sample(iterations, "iterations")
+    n = a.size
+    m = float(a.mean())
+    if n < 2:
+        return Summary(mI=m, dI=math.nan, n=n, sem=math.nan)
+    sd = float(a.std(ddof=1))
+    return Summary(mI=m, dI=sd, n=n, sem=sd / math.sqrt(n))

@@ -1,0 +1,226 @@
+"""Tests of swarmcore.stats: the rank-sum test, Holm, slopes and mI/dI summaries."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy import stats as st
+
+from swarmcore import stats
+
+# --------------------------------------------------------------------------- ranksum
+
+
+def _midranks(values: list[float]) -> list[float]:
+    """Average ranks (1-based) of ``values``, ties sharing the mean of their positions."""
+    order = sorted(range(len(values)), key=lambda i: values[i])
+    ranks = [0.0] * len(values)
+    i = 0
+    while i < len(order):
+        j = i
+        while j + 1 < len(order) and values[order[j + 1]] == values[order[i]]:
+            j += 1
+        for k in range(i, j + 1):
+            ranks[order[k]] = (i + j) / 2 + 1  # positions i..j hold ranks i+1..j+1
+        i = j + 1
+    return ranks
+
+
+def _hand_ranksum(a: list[float], b: list[float]) -> tuple[float, float, float]:
+    """W, z and two-sided p of the normal approximation with tie and continuity corrections."""
+    n1, n2 = len(a), len(b)
+    n = n1 + n2
+    ranks = _midranks(a + b)
+    w = sum(ranks[:n1])
+    u = w - n1 * (n1 + 1) / 2
+    ties: dict[float, int] = {}
+    for v in a + b:
+        ties[v] = ties.get(v, 0) + 1
+    t = sum(c**3 - c for c in ties.values())
+    var = n1 * n2 / 12 * ((n + 1) - t / (n * (n - 1)))
+    d = u - n1 * n2 / 2
+    z = (d - 0.5 * math.copysign(1, d)) / math.sqrt(var)
+    return w, z, math.erfc(abs(z) / math.sqrt(2))
+
+
+def test_ranksum_matches_hand_computed_normal_approximation_with_ties():
+    a = [1.0, 2.0, 2.0, 3.0, 5.0, 5.0, 8.0]
+    b = [2.0, 3.0, 4.0, 4.0, 6.0, 7.0, 9.0, 9.0]
+    # By hand: ranks of a = 1, 3, 3, 5.5, 9.5, 9.5, 13 -> W = 44.5, U = 16.5, E[U] = 28;
+    # ties (2 x3, 3 x2, 4 x2, 5 x2, 9 x2): sum(t^3 - t) = 24 + 4 * 6 = 48;
+    # var = 56/12 * (16 - 48/210) = 73.6; z = (16.5 - 28 + 0.5) / sqrt(73.6) = -1.28219,
+    # two-sided p = erfc(|z| / sqrt 2) = 0.19977.
+    w, z, p = _hand_ranksum(a, b)
+    assert w == 44.5
+    assert z == pytest.approx(-11.0 / math.sqrt(73.6), rel=1e-12)
+    r = stats.ranksum(a, b)
+    assert r.ranksum == w
+    assert r.statistic == 16.5
+    assert r.z == pytest.approx(z, rel=1e-12)
+    assert r.pvalue == pytest.approx(p, rel=1e-12)
+    assert r.pvalue == pytest.approx(0.19977, abs=5e-5)
+    assert (r.n_a, r.n_b) == (7, 8)
+    assert not r.significant()
+
+
+def test_ranksum_is_two_sided_and_symmetric():
+    rng = np.random.default_rng(3)
+    a = rng.integers(100, 200, size=300)
+    b = rng.integers(105, 205, size=250)
+    ab, ba = stats.ranksum(a, b), stats.ranksum(b, a)
+    assert ab.pvalue == pytest.approx(ba.pvalue, rel=1e-12)
+    assert ab.z == pytest.approx(-ba.z, rel=1e-12)
+    assert ab.z < 0  # a tends to be smaller
+    assert ab.pvalue == pytest.approx(math.erfc(abs(ab.z) / math.sqrt(2)), rel=1e-10)
+
+
+def test_ranksum_differs_from_scipy_ranksums_on_tied_integers():
+    # integer iteration counts are heavily tied; ranksums has no tie/continuity correction
+    # (research/gfwa.md section 5), so it must not be what we compute
+    rng = np.random.default_rng(7)
+    a = rng.integers(0, 6, size=40)
+    b = rng.integers(1, 7, size=40)
+    ours = stats.ranksum(a, b).pvalue
+    assert ours != pytest.approx(st.ranksums(a, b).pvalue, rel=1e-3)
+
+
+def test_ranksum_detects_a_clear_difference_and_handles_all_ties():
+    rng = np.random.default_rng(0)
+    a = np.round(rng.normal(148.4, 20.0, 1000))
+    b = np.round(rng.normal(154.6, 22.3, 1000))  # the paper's PFSMS vs RNSE (gfwa.md section 5)
+    assert stats.ranksum(a, b).significant()
+    same = stats.ranksum([5, 5, 5], [5, 5])
+    assert same.pvalue == 1.0 and same.z == 0.0
+
+
+@pytest.mark.parametrize(
+    "a, b, match",
+    [
+        ([], [1.0], "a must hold"),
+        ([1.0], [], "b must hold"),
+        ([[1.0, 2.0]], [1.0], "a must be 1-D"),
+        ([1.0, float("nan")], [1.0], "a must be finite"),
+    ],
+)
+def test_ranksum_rejects_bad_input(a, b, match):
+    with pytest.raises(ValueError, match=match):
+        stats.ranksum(a, b)
+
+
+# --------------------------------------------------------------------------- Holm
+
+
+def test_holm_hand_worked_example():
+    # sorted: 0.005*4 = 0.02, 0.01*3 = 0.03, 0.03*2 = 0.06, 0.04*1 = 0.04 -> max so far 0.06
+    adj = stats.holm([0.01, 0.04, 0.03, 0.005])
+    np.testing.assert_allclose(adj, [0.03, 0.06, 0.06, 0.02], rtol=1e-12)
+    # clipped at 1, monotone through the clip
+    np.testing.assert_allclose(stats.holm([0.4, 0.6, 0.9]), [1.0, 1.0, 1.0])
+    np.testing.assert_allclose(stats.holm([0.5, 0.3]), [0.6, 0.6], rtol=1e-12)
+    np.testing.assert_array_equal(stats.holm([0.2]), [0.2])
+
+
+def test_holm_properties():
+    rng = np.random.default_rng(11)
+    p = rng.uniform(0, 0.2, size=25)
+    adj = stats.holm(p)
+    assert np.all(adj >= p) and np.all(adj <= 1.0)
+    order = np.argsort(p)
+    assert np.all(np.diff(adj[order]) >= 0)  # monotone in p
+    # Holm's step-down rule at alpha: reject the i-th smallest while p_(i) <= alpha / (m - i)
+    alpha, m = 0.05, p.size
+    step_down = np.zeros(m, dtype=bool)
+    for i, j in enumerate(order):
+        if p[j] > alpha / (m - i):
+            break
+        step_down[j] = True
+    np.testing.assert_array_equal(adj <= alpha, step_down)
+
+
+@pytest.mark.parametrize(
+    "p, match",
+    [([], "at least 1"), ([0.1, 1.5], r"\[0, 1\]"), ([-0.1], r"\[0, 1\]"), ([np.nan], "finite")],
+)
+def test_holm_rejects_bad_input(p, match):
+    with pytest.raises(ValueError, match=match):
+        stats.holm(p)
+
+
+# --------------------------------------------------------------------------- slope
+
+
+def test_slope_exact_on_noise_free_data():
+    x = np.array([1, 5, 10, 20, 30, 40, 50], dtype=float)  # a targets sweep like Fig. 10
+    fit = stats.slope(x, 120.0 + 3.1 * x)
+    assert fit.slope == pytest.approx(3.1, abs=1e-12)
+    assert fit.intercept == pytest.approx(120.0, abs=1e-10)
+    assert fit.stderr < 1e-12
+    assert fit.ci_low <= fit.slope <= fit.ci_high
+    assert fit.ci_high - fit.ci_low < 1e-10
+    assert fit.n == 7 and fit.level == 0.95
+
+
+def test_slope_matches_linregress_and_covers_at_the_nominal_rate():
+    rng = np.random.default_rng(2024)
+    x = np.linspace(1.0, 50.0, 8)
+    truth, hits = 0.85, 0
+    for _ in range(200):
+        y = 150.0 + truth * x + rng.normal(0.0, 5.0, x.size)
+        fit = stats.slope(x, y)
+        hits += fit.ci_low <= truth <= fit.ci_high
+    ref = st.linregress(x, y)
+    assert fit.slope == pytest.approx(ref.slope, rel=1e-12)
+    assert fit.intercept == pytest.approx(ref.intercept, rel=1e-12)
+    assert fit.stderr == pytest.approx(ref.stderr, rel=1e-10)
+    half = st.t.ppf(0.975, x.size - 2) * ref.stderr
+    assert fit.ci_high == pytest.approx(ref.slope + half, rel=1e-10)
+    coverage = hits / 200
+    assert 0.9 <= coverage <= 0.99, coverage
+
+
+def test_slope_level_widens_the_interval():
+    rng = np.random.default_rng(5)
+    x = np.arange(10.0)
+    y = 2.0 * x + rng.normal(0, 1, 10)
+    narrow, wide = stats.slope(x, y, level=0.8), stats.slope(x, y, level=0.99)
+    assert wide.ci_low < narrow.ci_low < narrow.ci_high < wide.ci_high
+
+
+@pytest.mark.parametrize(
+    "x, y, kw, match",
+    [
+        ([], [], {}, "x must hold at least 3"),
+        ([1.0, 2.0], [1.0, 2.0], {}, "x must hold at least 3"),
+        ([1.0, 2.0, 3.0], [1.0, 2.0], {}, "same length"),
+        ([2.0, 2.0, 2.0], [1.0, 2.0, 3.0], {}, "distinct"),
+        ([1.0, 2.0, 3.0], [1.0, np.inf, 3.0], {}, "y must be finite"),
+        ([1.0, 2.0, 3.0], [1.0, 2.0, 3.0], {"level": 1.0}, "level"),
+    ],
+)
+def test_slope_rejects_bad_input(x, y, kw, match):
+    with pytest.raises(ValueError, match=match):
+        stats.slope(x, y, **kw)
+
+
+# --------------------------------------------------------------------------- summarize
+
+
+def test_summarize():
+    s = stats.summarize([150, 160, 170, 180])
+    assert s.mI == 165.0
+    assert s.dI == pytest.approx(math.sqrt(500 / 3), rel=1e-12)  # ddof = 1
+    assert s.n == 4
+    assert s.sem == pytest.approx(s.dI / 2, rel=1e-12)
+    one = stats.summarize(np.array([42]))
+    assert one.mI == 42.0 and one.n == 1 and math.isnan(one.dI) and math.isnan(one.sem)
+
+
+@pytest.mark.parametrize(
+    "values, match",
+    [([], "at least 1"), ([[1, 2], [3, 4]], "1-D"), ([1.0, np.nan], "finite")],
+)
+def test_summarize_rejects_bad_input(values, match):
+    with pytest.raises(ValueError, match=match):
+        stats.summarize(values)
