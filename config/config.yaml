@@ -1,0 +1,35 @@
+# yaml-language-server: $schema=../workflow/schemas/config.schema.yaml
+# Default scale (DESIGN.md §6): every sweep cell 40 maps x 25 runs = 1000 episodes, as the paper.
+# Every key is described, with its allowed range, in workflow/schemas/config.schema.yaml.
+# Other configs (smoke.yaml, paper.yaml) hold only the keys that differ from this one.
+
+# Base seed of every map and run (swarmcore.rng); all strategies and settings share the maps.
+seed: 0
+# Strategies in the sweeps, by swarmcore id (swarmcore.strategies.REGISTRY); each adds its
+# column to Tables 4-6 and its curve to the figures. The paper's: rpso, arpso, iges, tfs, pfsms,
+# rns, rnse (rns and rnse need the train and evolve stages).
+strategies: [pfsms]
+# Per-strategy parameter overrides, e.g. {pfsms: {p_ini: 0.9997}}; the strategy's defaults otherwise.
+strategy_params: {}
+# Episodes per sweep cell: maps x runs_per_map (paper §4.3.2: 40 maps x 25 runs).
+maps: 40
+runs_per_map: 25
+# Iteration cap; an episode that reaches it is censored (counted in the tables, never dropped).
+max_iters: 3000
+# Worker processes per simulation job (the rule's threads; Snakemake caps it at --cores).
+workers: 2
+# The world when a quantity is not the swept one (paper §5: 50 robots, 10 targets, 10 collection times).
+defaults:
+  robots: 50
+  targets: 10
+  collect: 10
+# Obstacle cells (1 x 1) in the environment of Figs. 8 and 9.
+obstacles: 100
+# The settings of each sweep (paper §5.2-5.4).
+sweeps:
+  # Table 4, Figs. 6, 7 and, with obstacles, Fig. 9.
+  population: [25, 50, 75, 100, 125, 150, 175, 200]
+  # Table 5, Figs. 10-12.
+  targets: [1, 5, 10, 15, 20, 30, 40, 50]
+  # Table 6, Figs. 13-15.
+  collect: [1, 5, 10, 15, 20, 30, 40, 50]

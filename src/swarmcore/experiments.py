@@ -1,0 +1,655 @@
+"""The paper's experiments (§5) as workflow artefacts: sweep cells, tables, slopes, the plan.
+
+* :func:`run_cell` runs one cell of a sweep (a strategy in one world, ``maps x runs_per_map``
+  episodes) and writes one CSV row per episode.
+* :func:`assemble_table` turns the cells of a sweep into a tidy table, our mI and dI beside
+  the paper's and the difference (Tables 4-6).
+* :func:`slope_table` computes the slopes of Figs. 12 and 15 from such a table.
+* :func:`plan` turns a config into the DAG of hash-keyed artefacts (:mod:`swarmcore.store`)
+  and the published names (``results/tables/table4.csv`` ...) that the Snakefile serves.
+
+A cell is a function of its world, strategy, episodes and seed only, not of the sweep that
+asks for it: the 50-robot cell of the population sweep, the 10-target cell of the target
+sweep and the 10-collection-times cell of the collection sweep are one artefact, computed
+once. Every cell uses the config's ``seed``, so all strategies and all settings run on the
+same maps (common random numbers, which the paired comparisons of the paper want).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import os
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import store
+from .io import atomic_write
+
+#: The paper's strategies, in the order of its tables, and how it writes their names.
+PAPER_ORDER = ("rpso", "arpso", "iges", "tfs", "pfsms", "rns", "rnse")
+LABELS = {
+    "rpso": "RPSO",
+    "arpso": "A-RPSO",
+    "iges": "IGES",
+    "tfs": "TFS",
+    "pfsms": "PFSMS",
+    "rns": "RNS",
+    "rnse": "RNSE",
+}
+#: Strategies that need a trained network (stages that do not exist yet).
+LEARNED = {"rns": "train", "rnse": "evolve"}
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """One of the paper's experiments: a world key varied over a config list."""
+
+    name: str
+    world_key: str  # robots | targets | collect
+    setting: str  # the name of the varied quantity in the tables
+    config_list: str  # key under config["sweeps"]
+    obstacles: bool  # run in the environment with obstacles (Fig. 8-9)
+    paper: str | None  # file under config/paper_values with the paper's numbers
+    xlabel: str
+
+
+SWEEPS: dict[str, Sweep] = {
+    "population": Sweep(
+        "population", "robots", "population", "population", False, "table4.csv", "population size"
+    ),
+    "obstacles": Sweep(
+        "obstacles",
+        "robots",
+        "population",
+        "population",
+        True,
+        None,
+        "population size (100 obstacles)",
+    ),
+    "targets": Sweep(
+        "targets", "targets", "targets", "targets", False, "table5.csv", "number of targets"
+    ),
+    "collect": Sweep(
+        "collect",
+        "collect",
+        "collect",
+        "collect",
+        False,
+        "table6.csv",
+        "collection times of targets",
+    ),
+}
+
+
+@dataclass
+class Plan:
+    """What a config asks for: the store, the published names and the targets."""
+
+    store: store.Store
+    tables: dict[str, store.Artefact] = field(default_factory=dict)
+    figures: dict[str, store.Artefact] = field(default_factory=dict)
+    targets: dict[str, list[str]] = field(default_factory=dict)
+    pending: dict[str, str] = field(default_factory=dict)
+    cell_pending: dict[str, str] = field(default_factory=dict)  # cell key -> why it cannot run
+
+    @property
+    def ready_targets(self) -> list[str]:
+        return [t for t in self.targets if t not in self.pending]
+
+    def files(self, target: str) -> list[str]:
+        """The published files a target stands for; a pending target raises with the reason."""
+        if target == "all":
+            return sorted({f for t in self.ready_targets for f in self.targets[t]})
+        if target in self.pending:
+            raise PendingStageError(self.pending[target])
+        return self.targets[target]
+
+
+class PendingStageError(RuntimeError):
+    """A target whose stage does not exist yet."""
+
+
+class ConfigError(ValueError):
+    """A config value the schema allows but the code cannot serve; the message names the key."""
+
+
+# --------------------------------------------------------------------------------------------
+# Running one cell
+
+
+def compile_lock_path() -> Path:
+    import numba
+
+    base = Path(numba.config.CACHE_DIR or tempfile.gettempdir())
+    base.mkdir(parents=True, exist_ok=True)
+    return base / ".swarmcore-compile.lock"
+
+
+@contextlib.contextmanager
+def compile_lock() -> Iterator[None]:
+    """Exclusive lock around numba compilation, shared by every process on this machine.
+
+    numba's on-disk cache is not safe when several processes compile the same kernel at once
+    (numba#4807): the first simulation job compiles and writes the cache under the lock, the
+    others wait and then only load it.
+    """
+    with open(compile_lock_path(), "a+") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def run_cell(spec: Mapping[str, Any], out: str | os.PathLike, workers: int = 1) -> dict[str, Any]:
+    """Run one sweep cell and write ``map, run, iterations, censored`` per episode to ``out``.
+
+    ``spec`` is the cell's parameters as :func:`plan` builds them: ``strategy``,
+    ``strategy_params``, ``world`` (robots, targets, collect, obstacles, max_iters), ``maps``,
+    ``runs_per_map``, ``first_map`` and ``seed``. Returns the run's summary.
+    """
+    from .engine import simulate, warm_up
+    from .strategies import make
+    from .world import World
+
+    strategy = make(spec["strategy"], **spec["strategy_params"])
+    world = World(**spec["world"])
+    with compile_lock():
+        warm_up(strategy, world)
+    res = simulate(
+        strategy,
+        world=world,
+        maps=int(spec["maps"]),
+        runs_per_map=int(spec["runs_per_map"]),
+        first_map=int(spec["first_map"]),
+        seed=int(spec["seed"]),
+        workers=int(workers),
+    )
+    df = pd.DataFrame(
+        {"map": res.maps, "run": res.runs, "iterations": res.iterations, "censored": res.censored}
+    )
+    atomic_write(out, lambda p: df.to_csv(p, index=False))
+    return res.summary()
+
+
+# --------------------------------------------------------------------------------------------
+# Tables
+
+
+def read_paper(path: str | os.PathLike | None) -> pd.DataFrame:
+    """The paper's values as a tidy frame (strategy, setting, value, mI, dI); empty for None."""
+    if path is None:
+        return pd.DataFrame(columns=["strategy", "setting", "value", "mI", "dI"])
+    return pd.read_csv(path)
+
+
+def _order(strategies: Sequence[str]) -> list[str]:
+    rank = {s: i for i, s in enumerate(PAPER_ORDER)}
+    return sorted(strategies, key=lambda s: (rank.get(s, len(rank)), s))
+
+
+def cell_summary(episodes: pd.DataFrame) -> dict[str, Any]:
+    """mI, dI (sample standard deviation, as the engine), episodes and censored of one cell."""
+    it = episodes["iterations"].to_numpy(dtype=float)
+    return {
+        "episodes": int(len(it)),
+        "censored": int(episodes["censored"].astype(bool).sum()),
+        "mI": float(np.mean(it)),
+        "dI": float(np.std(it, ddof=1)) if len(it) > 1 else 0.0,
+    }
+
+
+def assemble_table(
+    spec: Mapping[str, Any],
+    cells: Sequence[str | os.PathLike],
+    paper: str | os.PathLike | None,
+    out: str | os.PathLike,
+) -> pd.DataFrame:
+    """The tidy table of one sweep: per strategy and setting our mI, dI beside the paper's.
+
+    ``spec["cells"]`` lists the cell parameters in the order of ``cells`` (their per-episode
+    CSVs); ``spec["setting"]`` names the varied quantity and ``spec["world_key"]`` the world
+    key it is. Columns: strategy, setting, value, robots, targets, collect, obstacles,
+    episodes, censored, mI, dI, paper_mI, paper_dI, diff_mI, diff_dI (ours minus the paper's)
+    and rel_mI, rel_dI (the difference in % of the paper's value).
+    """
+    if len(spec["cells"]) != len(cells):
+        raise ValueError(f"{len(spec['cells'])} cell specs but {len(cells)} cell files")
+    rows = []
+    for cell, path in zip(spec["cells"], cells, strict=True):
+        w = cell["world"]
+        rows.append(
+            {
+                "strategy": cell["strategy"],
+                "setting": spec["setting"],
+                "value": int(w[spec["world_key"]]),
+                "robots": w["robots"],
+                "targets": w["targets"],
+                "collect": w["collect"],
+                "obstacles": w["obstacles"],
+                **cell_summary(pd.read_csv(path)),
+            }
+        )
+    df = pd.DataFrame(rows)
+    ref = read_paper(paper)
+    ref = ref[ref["setting"] == spec["setting"]] if len(ref) else ref
+    ref = ref.rename(columns={"mI": "paper_mI", "dI": "paper_dI"})[
+        ["strategy", "value", "paper_mI", "paper_dI"]
+    ]
+    df = df.merge(ref, on=["strategy", "value"], how="left")
+    for m in ("mI", "dI"):
+        df[f"diff_{m}"] = df[m] - df[f"paper_{m}"]
+        df[f"rel_{m}"] = 100.0 * df[f"diff_{m}"] / df[f"paper_{m}"]
+    order = {s: i for i, s in enumerate(_order(df["strategy"].unique()))}
+    df = df.sort_values(
+        ["strategy", "value"], key=lambda c: c.map(order) if c.name == "strategy" else c
+    )
+    df = df.reset_index(drop=True)
+    df = df.round(
+        {
+            "mI": 3,
+            "dI": 3,
+            "paper_mI": 3,
+            "paper_dI": 3,
+            "diff_mI": 3,
+            "diff_dI": 3,
+            "rel_mI": 2,
+            "rel_dI": 2,
+        }
+    )
+    atomic_write(out, lambda p: df.to_csv(p, index=False))
+    return df
+
+
+def slope_table(
+    table: str | os.PathLike, paper: str | os.PathLike | None, out: str | os.PathLike
+) -> pd.DataFrame:
+    """Extra mI per added target or collection time (Figs. 12 and 15), per strategy.
+
+    ``slope`` is the paper's definition, (mI at the last setting - mI at the first) / (last -
+    first): it reproduces every published slope from Tables 5 and 6 to the printed digits
+    (e.g. PFSMS (236.5 - 84.8) / 49 = 3.10). ``slope_lstsq`` is the least-squares slope over
+    all settings, for reference. Columns: strategy, setting, first, last, slope, slope_lstsq,
+    paper_slope, diff, rel (% of the paper's slope).
+    """
+    df = pd.read_csv(table)
+    rows = []
+    for s in _order(df["strategy"].unique()):
+        d = df[df["strategy"] == s].sort_values("value")
+        v = d["value"].to_numpy(dtype=float)
+        m = d["mI"].to_numpy(dtype=float)
+        if len(v) < 2:
+            raise ValueError(f"{s}: a slope needs at least two settings, got {len(v)}")
+        rows.append(
+            {
+                "strategy": s,
+                "setting": d["setting"].iloc[0],
+                "first": int(v[0]),
+                "last": int(v[-1]),
+                "slope": (m[-1] - m[0]) / (v[-1] - v[0]),
+                "slope_lstsq": float(np.polyfit(v, m, 1)[0]),
+            }
+        )
+    out_df = pd.DataFrame(rows)
+    ref = read_paper(paper) if paper is not None else pd.DataFrame(columns=["strategy", "slope"])
+    ref = ref.rename(columns={"slope": "paper_slope"})[["strategy", "paper_slope"]]
+    out_df = out_df.merge(ref, on="strategy", how="left")
+    out_df["diff"] = out_df["slope"] - out_df["paper_slope"]
+    out_df["rel"] = 100.0 * out_df["diff"] / out_df["paper_slope"]
+    out_df = out_df.round({"slope": 3, "slope_lstsq": 3, "paper_slope": 3, "diff": 3, "rel": 2})
+    atomic_write(out, lambda p: out_df.to_csv(p, index=False))
+    return out_df
+
+
+# --------------------------------------------------------------------------------------------
+# The plan: config -> artefacts, published names, targets
+
+#: Functions whose code keys each rule's artefacts (see store.CodeFingerprinter), and the
+#: adapter script each rule runs.
+STAGE_CODE: dict[str, tuple[list[str], str]] = {
+    "cell": (["swarmcore.experiments:run_cell"], "cell.py"),
+    "sweep_table": (["swarmcore.experiments:assemble_table"], "sweep_table.py"),
+    "slopes": (["swarmcore.experiments:slope_table"], "slopes.py"),
+    "sweep_figure": (["swarmcore.plots:sweep_figure"], "sweep_figure.py"),
+    "slope_figure": (["swarmcore.plots:slope_figure"], "slope_figure.py"),
+    "world_figure": (["swarmcore.plots:world_figure"], "world_figure.py"),
+}
+
+#: Targets whose stages do not exist yet, and why.
+PENDING = {
+    "table3": "table3 (the four network types' errors, mI and dI) needs the dataset, train and "
+    "evaluate stages (DESIGN.md §5.1-5.3), which do not exist yet",
+    "fig5": "fig5 (the GFWA convergence curve) needs the evolve stage (DESIGN.md §5.4), which "
+    "does not exist yet",
+    "report": "report (the papermill notebook with every table and figure) needs the report "
+    "stage (DESIGN.md §5.6), which does not exist yet",
+}
+
+#: Paper artefact -> (published tables, published figures).
+TARGETS: dict[str, tuple[list[str], list[str]]] = {
+    "table3": ([], []),
+    "table4": (["table4"], []),
+    "table5": (["table5"], []),
+    "table6": (["table6"], []),
+    "fig2": ([], ["fig2"]),
+    "fig5": ([], []),
+    "fig6": ([], ["fig6"]),
+    "fig7": ([], ["fig7"]),
+    "fig8": ([], ["fig8"]),
+    "fig9": (["fig9"], ["fig9"]),
+    "fig10": ([], ["fig10"]),
+    "fig11": ([], ["fig11"]),
+    "fig12": (["fig12"], ["fig12"]),
+    "fig13": ([], ["fig13"]),
+    "fig14": ([], ["fig14"]),
+    "fig15": (["fig15"], ["fig15"]),
+    "report": ([], []),
+}
+
+#: Published tables: name -> (sweep, kind).
+TABLES = {
+    "table4": ("population", "sweep"),
+    "table5": ("targets", "sweep"),
+    "table6": ("collect", "sweep"),
+    "fig9": ("obstacles", "sweep"),
+    "fig12": ("targets", "slopes"),
+    "fig15": ("collect", "slopes"),
+}
+#: Published sweep figures: name -> (sweep, metric, title).
+SWEEP_FIGURES = {
+    "fig6": ("population", "mI", "Fig. 6: mI with various population sizes (10 targets)"),
+    "fig7": ("population", "dI", "Fig. 7: dI with various population sizes (10 targets)"),
+    "fig9": ("obstacles", "mI", "Fig. 9: mI with various population sizes, 100 small obstacles"),
+    "fig10": ("targets", "mI", "Fig. 10: mI with various numbers of targets (50 robots)"),
+    "fig11": ("targets", "dI", "Fig. 11: dI with various numbers of targets (50 robots)"),
+    "fig13": ("collect", "mI", "Fig. 13: mI with various collection times (50 robots, 10 targets)"),
+    "fig14": ("collect", "dI", "Fig. 14: dI with various collection times (50 robots, 10 targets)"),
+}
+SLOPE_FIGURES = {
+    "fig12": ("targets", "Fig. 12: extra mI for one added target"),
+    "fig15": ("collect", "Fig. 15: extra mI for one added collection time"),
+}
+WORLD_FIGURES = {"fig2": False, "fig8": True}  # name -> with obstacles
+
+
+def stage_fingerprints(
+    repo: str | os.PathLike, rules: Sequence[str] | None = None, *, stamp: dict | None = None
+) -> dict[str, str]:
+    """The code fingerprint of each rule of :data:`STAGE_CODE`, read from the checkout ``repo``.
+
+    A ``stamp`` dict, if given, is filled with (mtime, size) of every file read.
+    """
+    repo = Path(repo)
+    fp = store.CodeFingerprinter(repo / "src")
+    scripts = repo / "workflow" / "scripts"
+    out = {
+        rule: fp.fingerprint(STAGE_CODE[rule][0], [scripts / STAGE_CODE[rule][1]])
+        for rule in (STAGE_CODE if rules is None else rules)
+    }
+    if stamp is not None:
+        files = fp.files_read() + [scripts / STAGE_CODE[r][1] for r in out]
+        stamp.update(_stamp(files))
+    return out
+
+
+def _stamp(files: Sequence[Path]) -> dict[str, tuple[int, int]]:
+    out = {}
+    for f in files:
+        st = Path(f).stat()
+        out[str(f)] = (st.st_mtime_ns, st.st_size)
+    return out
+
+
+class CodeChangedError(RuntimeError):
+    """The code of a rule changed between planning a job and running it."""
+
+
+def check_code(
+    rule: str, expected: str, repo: str | os.PathLike, when: str, stamp: dict | None = None
+) -> dict[str, tuple[int, int]]:
+    """Raise :class:`CodeChangedError` unless the code of ``rule`` has the fingerprint ``expected``.
+
+    Jobs check it when they start and before they write provenance, so that an artefact's key
+    always names the code that made it, even when the source is edited during a run. Returns
+    a stamp of the files read; given that stamp back, a later check whose files are all
+    untouched is a few ``stat`` calls.
+    """
+    if stamp:
+        try:
+            if _stamp([Path(f) for f in stamp]) == stamp:
+                return stamp
+        except OSError:
+            pass
+    new_stamp: dict[str, tuple[int, int]] = {}
+    now = stage_fingerprints(repo, [rule], stamp=new_stamp)[rule]
+    if now != expected:
+        raise CodeChangedError(
+            f"the swarmcore code of rule {rule} changed {when} (fingerprint {expected[:12]} when "
+            f"Snakemake planned the job, {now[:12]} now): run snakemake again to plan with it"
+        )
+    return new_stamp
+
+
+def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
+    """Each configured strategy's effective parameters (its defaults updated by the config).
+
+    Raises :class:`ConfigError` naming the key for a strategy swarmcore does not know or a
+    parameter it does not take.
+    """
+    from .strategies import REGISTRY, make
+
+    out = {}
+    overrides = config.get("strategy_params") or {}
+    for name in sorted(overrides):
+        if name not in config["strategies"]:
+            raise ConfigError(
+                f"strategy_params: {name!r} is not in strategies {config['strategies']}"
+            )
+    for name in config["strategies"]:
+        if name in LEARNED:
+            out[name] = dict(overrides.get(name) or {})
+            continue
+        if name == "mlp":
+            raise ConfigError(
+                "strategies: 'mlp' needs a weights file; the workflow runs its networks as 'rns' "
+                "(trained) and 'rnse' (evolved)"
+            )
+        if name not in REGISTRY:
+            known = ", ".join(sorted(set(REGISTRY) - {"mlp"}) + sorted(LEARNED))
+            raise ConfigError(f"strategies: {name!r} is not a swarmcore strategy (known: {known})")
+        try:
+            out[name] = dict(make(name, **(overrides.get(name) or {})).params)
+        except ValueError as exc:  # UnknownStrategyError, ParameterError
+            raise ConfigError(f"strategy_params: {exc}") from None
+    return out
+
+
+def plan(
+    config: Mapping[str, Any], repo: str | os.PathLike = ".", root: str = "results/store"
+) -> Plan:
+    """The artefacts, published names and targets of a (schema-valid) config.
+
+    ``repo`` is the checkout whose ``src/`` code is fingerprinted and whose
+    ``workflow/scripts`` and ``config/paper_values`` are read; paths in the result are
+    relative to it (Snakemake's working directory).
+    """
+    repo = Path(repo)
+    code = stage_fingerprints(repo)
+    paper_dir = Path("config/paper_values")
+
+    def paper(name: str) -> store.Source:
+        return store.Source.of(paper_dir / name, base=repo)
+
+    strategies = check_strategies(config)
+    st = store.Store()
+    p = Plan(store=st)
+    defaults = config["defaults"]
+    seed = int(config["seed"])
+    episodes = {
+        "maps": int(config["maps"]),
+        "runs_per_map": int(config["runs_per_map"]),
+        "first_map": 0,
+    }
+
+    def cell(strategy: str, world: dict[str, int]) -> store.Artefact:
+        params = {
+            "strategy": strategy,
+            "strategy_params": strategies[strategy],
+            "world": world,
+            "seed": seed,
+            **episodes,
+        }
+        seeds = {
+            "seed": seed,
+            **episodes,
+            "derivation": "map m: SeedSequence(seed, spawn_key=(0, m)); run r on map m: "
+            "SeedSequence(seed, spawn_key=(1, m, r)) (swarmcore.rng)",
+        }
+        inputs: dict[str, Any] = {}
+        a = st.add(
+            store.Artefact(
+                "cell",
+                params,
+                inputs,
+                code["cell"],
+                {"episodes": "episodes.csv"},
+                seeds=seeds,
+                root=root,
+            )
+        )
+        if strategy in LEARNED:
+            p.cell_pending[a.key] = (
+                f"strategy {strategy!r} needs a trained network from the {LEARNED[strategy]} stage "
+                "(DESIGN.md §5.2-5.4), which does not exist yet; remove it from 'strategies'"
+            )
+        return a
+
+    tables: dict[str, store.Artefact] = {}
+    for sw in SWEEPS.values():
+        values = [int(v) for v in config["sweeps"][sw.config_list]]
+        cells = []
+        for s in _order(list(strategies)):
+            for v in values:
+                world = {
+                    "robots": int(defaults["robots"]),
+                    "targets": int(defaults["targets"]),
+                    "collect": int(defaults["collect"]),
+                    "obstacles": int(config["obstacles"]) if sw.obstacles else 0,
+                    "max_iters": int(config["max_iters"]),
+                }
+                world[sw.world_key] = v
+                cells.append(cell(s, world))
+        params = {
+            "sweep": sw.name,
+            "setting": sw.setting,
+            "world_key": sw.world_key,
+            "cells": [c.params for c in cells],
+        }
+        inputs = {"cells": cells}
+        if sw.paper:
+            inputs["paper"] = paper(sw.paper)
+        tables[sw.name] = st.add(
+            store.Artefact(
+                "sweep_table",
+                params,
+                inputs,
+                code["sweep_table"],
+                {"table": "table.csv"},
+                root=root,
+            )
+        )
+
+    slopes = {}
+    for name, (sweep, _title) in SLOPE_FIGURES.items():
+        slopes[sweep] = st.add(
+            store.Artefact(
+                "slopes",
+                {"sweep": sweep, "figure": name},
+                {"table": tables[sweep], "paper": paper(f"{name}.csv")},
+                code["slopes"],
+                {"table": "slopes.csv"},
+                root=root,
+            )
+        )
+
+    for name, (sweep, kind) in TABLES.items():
+        p.tables[name] = tables[sweep] if kind == "sweep" else slopes[sweep]
+
+    for name, (sweep, metric, title) in SWEEP_FIGURES.items():
+        sw = SWEEPS[sweep]
+        params = {
+            "metric": metric,
+            "title": title,
+            "xlabel": sw.xlabel,
+            "figure": name,
+            "reference_label": None,
+        }
+        inputs: dict[str, Any] = {"table": tables[sweep]}
+        if sw.obstacles:  # no published numbers for Fig. 9: show the paper's obstacle-free ones
+            params["reference_label"] = "paper, Table 4 (no obstacles)"
+            inputs["reference"] = paper("table4.csv")
+        p.figures[name] = st.add(
+            store.Artefact(
+                "sweep_figure",
+                params,
+                inputs,
+                code["sweep_figure"],
+                {"png": "figure.png", "pdf": "figure.pdf"},
+                root=root,
+            )
+        )
+    for name, (sweep, title) in SLOPE_FIGURES.items():
+        params = {"title": title, "xlabel": "strategy", "figure": name}
+        p.figures[name] = st.add(
+            store.Artefact(
+                "slope_figure",
+                params,
+                {"slopes": slopes[sweep]},
+                code["slope_figure"],
+                {"png": "figure.png", "pdf": "figure.pdf"},
+                root=root,
+            )
+        )
+    for name, with_obstacles in WORLD_FIGURES.items():
+        params = {
+            "robots": int(defaults["robots"]),
+            "targets": int(defaults["targets"]),
+            "obstacles": int(config["obstacles"]) if with_obstacles else 0,
+            "seed": seed,
+            "map_index": 0,
+            "figure": name,
+        }
+        p.figures[name] = st.add(
+            store.Artefact(
+                "world_figure",
+                params,
+                {},
+                code["world_figure"],
+                {"png": "figure.png", "pdf": "figure.pdf"},
+                seeds={"seed": seed, "map_index": 0},
+                root=root,
+            )
+        )
+
+    for target, (tabs, figs) in TARGETS.items():
+        files = [f"results/tables/{t}.csv" for t in tabs]
+        files += [f"results/figures/{f}.{ext}" for f in figs for ext in ("png", "pdf")]
+        p.targets[target] = files
+        if target in PENDING:
+            p.pending[target] = PENDING[target]
+    return p
+
+
+def published_source(p: Plan, kind: str, name: str) -> store.Artefact:
+    """The stored artefact behind ``results/tables/<name>.csv`` or ``results/figures/<name>.*``."""
+    table = p.tables if kind == "table" else p.figures
+    if name not in table:
+        raise KeyError(f"there is no published {kind} {name!r} (known: {', '.join(sorted(table))})")
+    return table[name]

@@ -1,0 +1,266 @@
+"""The paper's figures from our tables, with the paper's values drawn beside ours.
+
+Matplotlib only, in seaborn's "whitegrid" look. Ours: solid lines with filled markers. The
+paper's: the same strategy's marker, hollow, on a faint dotted line. Every strategy has its
+own marker and dash pattern too, so the figures read in grey-scale. Each figure is written as
+PNG and PDF, byte-for-byte the same on every run (``SOURCE_DATE_EPOCH`` fixes the PDF's date).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+
+os.environ.setdefault("SOURCE_DATE_EPOCH", "0")  # reproducible PDF metadata
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import pandas as pd  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+
+from .experiments import LABELS, PAPER_ORDER  # noqa: E402
+from .io import atomic_write  # noqa: E402
+
+#: seaborn's "colorblind" palette (written out: importing seaborn costs each job ~2 s of scipy).
+PALETTE = (
+    "#0173b2",
+    "#de8f05",
+    "#029e73",
+    "#d55e00",
+    "#cc78bc",
+    "#ca9161",
+    "#fbafe4",
+    "#949494",
+    "#ece133",
+    "#56b4e9",
+)
+#: seaborn's "whitegrid" look, in the "paper" context.
+STYLE = {
+    "axes.facecolor": "white",
+    "axes.edgecolor": "#cccccc",
+    "axes.grid": True,
+    "axes.axisbelow": True,
+    "grid.color": "#dddddd",
+    "axes.spines.top": True,
+    "font.size": 8.8,
+    "axes.labelsize": 8.8,
+    "axes.titlesize": 9.6,
+    "xtick.labelsize": 8,
+    "ytick.labelsize": 8,
+    "legend.fontsize": 8,
+    "xtick.bottom": False,
+    "ytick.left": False,
+}
+#: Per strategy: marker and dash pattern (grey-scale safe).
+MARKERS = {
+    "rpso": "v",
+    "arpso": "^",
+    "iges": "s",
+    "tfs": "D",
+    "pfsms": "o",
+    "rns": "P",
+    "rnse": "X",
+}
+DASHES = {
+    "rpso": (4, 2),
+    "arpso": (6, 2, 1, 2),
+    "iges": (2, 2),
+    "tfs": (8, 3),
+    "pfsms": (),
+    "rns": (3, 1, 1, 1),
+    "rnse": (5, 1),
+}
+DPI = 150
+
+
+def _style(strategy: str) -> dict:
+    k = PAPER_ORDER.index(strategy) if strategy in PAPER_ORDER else len(PAPER_ORDER)
+    palette = PALETTE
+    return {
+        "color": palette[k % 10],
+        "marker": MARKERS.get(strategy, "o"),
+        "dashes": DASHES.get(strategy, ()),
+    }
+
+
+def _label(strategy: str) -> str:
+    return LABELS.get(strategy, strategy)
+
+
+def _save(fig: plt.Figure, png: str | os.PathLike, pdf: str | os.PathLike) -> None:
+    atomic_write(png, lambda p: fig.savefig(p, dpi=DPI, format="png", metadata={"Software": None}))
+    atomic_write(
+        pdf, lambda p: fig.savefig(p, format="pdf", metadata={"Creator": None, "Producer": None})
+    )
+    plt.close(fig)
+
+
+def _legend(ax: plt.Axes, strategies: Sequence[str], paper_label: str | None) -> None:
+    handles = []
+    for s in strategies:
+        st = _style(s)
+        h = Line2D([], [], color=st["color"], marker=st["marker"], label=_label(s))
+        if st["dashes"]:
+            h.set_dashes(st["dashes"])
+        handles.append(h)
+    handles.append(Line2D([], [], color="black", marker="o", label="ours"))
+    if paper_label:
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color="black",
+                marker="o",
+                markerfacecolor="none",
+                linestyle=":",
+                alpha=0.6,
+                label=paper_label,
+            )
+        )
+    ax.legend(handles=handles, fontsize=7, frameon=True, loc="best")
+
+
+def sweep_figure(
+    table: str | os.PathLike,
+    png: str | os.PathLike,
+    pdf: str | os.PathLike,
+    *,
+    metric: str,
+    title: str,
+    xlabel: str,
+    reference: str | os.PathLike | None = None,
+    reference_label: str | None = None,
+) -> None:
+    """mI or dI (``metric``) of every strategy against the swept setting (Figs. 6, 7, 9-11, 13, 14).
+
+    The paper's values come from the table's ``paper_<metric>`` column, or, for a sweep the
+    paper has no table of (Fig. 9), from ``reference`` (a paper-values CSV) under
+    ``reference_label``.
+    """
+    if metric not in ("mI", "dI"):
+        raise ValueError(f"metric must be mI or dI, not {metric!r}")
+    df = pd.read_csv(table)
+    ref = pd.read_csv(reference) if reference is not None else None
+    plt.rcParams.update(STYLE)
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    strategies = [s for s in PAPER_ORDER if s in set(df["strategy"])]
+    strategies += sorted(set(df["strategy"]) - set(strategies))
+    drew_paper = False
+    for s in strategies:
+        st = _style(s)
+        d = df[df["strategy"] == s].sort_values("value")
+        if ref is not None:
+            pv = ref[(ref["strategy"] == s) & ref["value"].isin(d["value"])].sort_values("value")
+            px, py = pv["value"], pv[metric]
+        else:
+            px, py = d["value"], d[f"paper_{metric}"]
+        if py.notna().any():
+            ax.plot(
+                px,
+                py,
+                color=st["color"],
+                marker=st["marker"],
+                markerfacecolor="none",
+                linestyle=":",
+                alpha=0.55,
+                linewidth=1.0,
+                markersize=6,
+            )
+            drew_paper = True
+        line = ax.plot(
+            d["value"],
+            d[metric],
+            color=st["color"],
+            marker=st["marker"],
+            linewidth=1.6,
+            markersize=5,
+        )[0]
+        if st["dashes"]:
+            line.set_dashes(st["dashes"])
+    ax.set_xticks(sorted(df["value"].unique()))
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"{metric} (iterations)" if metric == "mI" else f"{metric} (std of iterations)")
+    ax.set_title(title, fontsize=9)
+    paper_label = (reference_label or "paper") if drew_paper else None
+    _legend(ax, strategies, paper_label)
+    fig.tight_layout()
+    _save(fig, png, pdf)
+
+
+def slope_figure(
+    slopes: str | os.PathLike,
+    png: str | os.PathLike,
+    pdf: str | os.PathLike,
+    *,
+    title: str,
+    xlabel: str = "strategy",
+) -> None:
+    """Bars of the extra mI per added unit (Figs. 12, 15): ours filled, the paper's hatched."""
+    df = pd.read_csv(slopes)
+    plt.rcParams.update(STYLE)
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    strategies = [s for s in PAPER_ORDER if s in set(df["strategy"])]
+    strategies += sorted(set(df["strategy"]) - set(strategies))
+    width = 0.38
+    for i, s in enumerate(strategies):
+        st = _style(s)
+        r = df[df["strategy"] == s].iloc[0]
+        ax.bar(
+            i - width / 2,
+            r["slope"],
+            width,
+            color=st["color"],
+            edgecolor="black",
+            label="ours" if i == 0 else None,
+        )
+        ax.text(
+            i - width / 2, r["slope"], f"{r['slope']:.2f}", ha="center", va="bottom", fontsize=7
+        )
+        if pd.notna(r["paper_slope"]):
+            ax.bar(
+                i + width / 2,
+                r["paper_slope"],
+                width,
+                color=st["color"],
+                alpha=0.35,
+                hatch="///",
+                edgecolor="black",
+                label="paper" if i == 0 else None,
+            )
+            ax.text(
+                i + width / 2,
+                r["paper_slope"],
+                f"{r['paper_slope']:.2f}",
+                ha="center",
+                va="bottom",
+                fontsize=7,
+                alpha=0.7,
+            )
+    ax.set_xticks(range(len(strategies)), [_label(s) for s in strategies])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("extra mI per added unit")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    _save(fig, png, pdf)
+
+
+def world_figure(
+    png: str | os.PathLike,
+    pdf: str | os.PathLike,
+    *,
+    robots: int,
+    targets: int,
+    obstacles: int,
+    seed: int,
+    map_index: int,
+) -> None:
+    """The start of an episode (Fig. 2; Fig. 8 with obstacles), drawn by `render.render_world`."""
+    from .render import render_world
+    from .world import World
+
+    world = World(robots=robots, targets=targets, obstacles=obstacles)
+    render_world(world, seed=seed, map_index=map_index, out=png)
+    render_world(world, seed=seed, map_index=map_index, out=pdf)

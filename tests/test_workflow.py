@@ -1,0 +1,317 @@
+"""The Snakemake workflow: schema, dry runs of every target, rerun behaviour, a real smoke run.
+
+Everything runs on temporary copies of the repository (Snakefile, workflow/, config/,
+profiles/, src/): the real tree, its results/ and its .snakemake/ are never touched. The
+smoke build (`snakemake all --configfile config/smoke.yaml`) runs once per session, twice
+over: the second time after deleting results/, to show that the tables come back identical.
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from swarmcore import experiments, store
+
+REPO = Path(__file__).resolve().parents[1]
+SNAKEMAKE = Path(sys.executable).with_name("snakemake")
+COPIED = ("Snakefile", "workflow", "config", "profiles", "src")
+CONFIGS = {"default": [], "smoke": ["config/smoke.yaml"], "paper": ["config/paper.yaml"]}
+SMOKE_LIMIT_S = 180
+READY = [t for t in experiments.TARGETS if t not in experiments.PENDING]
+
+
+def copy_repo(dest: Path) -> Path:
+    dest.mkdir(parents=True, exist_ok=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info", ".snakemake", "results")
+    for name in COPIED:
+        src = REPO / name
+        if src.is_dir():
+            shutil.copytree(src, dest / name, symlinks=True, ignore=ignore)
+        else:
+            shutil.copy2(src, dest / name)
+    return dest
+
+
+def smk(
+    cwd: Path, *args: str, configs: list[str] = (), timeout: int = 600
+) -> subprocess.CompletedProcess:
+    """Run Snakemake in ``cwd``; targets and options first, config files last."""
+    cmd = [str(SNAKEMAKE), "--cores", "2", *args]
+    if configs:
+        cmd += ["--configfile", *configs]
+    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def output(r: subprocess.CompletedProcess) -> str:
+    return r.stdout + r.stderr
+
+
+def job_counts(r: subprocess.CompletedProcess) -> dict[str, int]:
+    """The 'Job stats' table of a dry run, {} when there is nothing to be done."""
+    text = output(r)
+    assert r.returncode == 0, text[-3000:]
+    if "Nothing to be done" in text:
+        return {}
+    block = text.split("Job stats:", 1)[1]
+    counts = {}
+    for line in block.splitlines()[3:]:
+        m = re.match(r"^(\w+)\s+(\d+)$", line.strip())
+        if not m:
+            break
+        counts[m.group(1)] = int(m.group(2))
+    counts.pop("total", None)
+    return counts
+
+
+@pytest.fixture(scope="module")
+def fresh(tmp_path_factory) -> Path:
+    """An unbuilt copy for dry runs."""
+    return copy_repo(tmp_path_factory.mktemp("fresh") / "repo")
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory) -> dict:
+    """A copy built with the smoke config, then rebuilt from nothing (results/ deleted)."""
+    repo = copy_repo(tmp_path_factory.mktemp("built") / "repo")
+    t0 = time.monotonic()
+    r = smk(repo, "all", configs=["config/smoke.yaml"])
+    seconds = time.monotonic() - t0
+    assert r.returncode == 0, output(r)[-5000:]
+    first = {
+        p.relative_to(repo).as_posix(): p.read_bytes()
+        for p in sorted((repo / "results").glob("*/*.*"))
+    }
+    shutil.rmtree(repo / "results")
+    r2 = smk(repo, "all", configs=["config/smoke.yaml"])
+    assert r2.returncode == 0, output(r2)[-5000:]
+    second = {
+        p.relative_to(repo).as_posix(): p.read_bytes()
+        for p in sorted((repo / "results").glob("*/*.*"))
+    }
+    return {"repo": repo, "seconds": seconds, "first": first, "second": second}
+
+
+# -- the schema -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        (
+            ["--config", "mapz=3"],
+            r"Additional properties are not allowed \('mapz' was unexpected\)",
+        ),
+        (["--config", "maps=0"], r"0 is less than the minimum of 1"),
+        (["--config", "workers=1000"], r"1000 is greater than the maximum of 256"),
+        (
+            ["--config", "strategies=[pfsms,nosuch]"],
+            r"strategies: 'nosuch' is not a swarmcore strategy",
+        ),
+    ],
+)
+def test_config_errors_stop_before_any_job(fresh, args, message):
+    r = smk(fresh, "-n", "all", *args)
+    assert r.returncode != 0
+    assert re.search(message, output(r)), output(r)[-2000:]
+    assert not (fresh / "results").exists()
+
+
+def test_schema_rejects_a_misspelled_nested_key(fresh, tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("sweeps:\n  populaton: [25, 50]\n")
+    r = smk(fresh, "-n", "all", configs=[str(bad)])
+    assert r.returncode != 0
+    assert "'populaton' was unexpected" in output(r)
+
+
+def test_every_key_of_the_schema_has_a_description_and_a_range():
+    import yaml
+
+    schema = yaml.safe_load((REPO / "workflow/schemas/config.schema.yaml").read_text())
+
+    def walk(node: dict, path: str) -> None:
+        if node.get("type") == "object" and "properties" in node:
+            assert node.get("additionalProperties") is False, path
+            for k, sub in node["properties"].items():
+                assert sub.get("description"), f"{path}.{k} has no description"
+                walk(sub, f"{path}.{k}")
+
+    walk(schema, "config")
+    text = (REPO / "workflow/schemas/config.schema.yaml").read_text()
+    for key in ("seed", "maps", "runs_per_map", "max_iters", "workers", "obstacles", "robots"):
+        assert re.search(rf"{key}:\n(?:.*\n)*?\s+maximum:", text), key
+
+
+# -- dry runs of every target -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("config", sorted(CONFIGS))
+def test_dry_run_of_every_target(fresh, config):
+    counts = job_counts(smk(fresh, "-n", *READY, configs=CONFIGS[config]))
+    assert counts["cell"] >= 1 and counts["publish_figure"] >= 1
+    for target in sorted(experiments.PENDING):
+        r = smk(fresh, "-n", target, configs=CONFIGS[config])
+        assert r.returncode != 0
+        assert f"{target} (" in output(r) and "not exist yet" in output(r), output(r)[-2000:]
+
+
+def test_all_plans_every_ready_target_and_no_pending_one(fresh):
+    counts = job_counts(smk(fresh, "-n", "all"))
+    assert counts["all"] == 1
+    assert counts["publish_table"] == len(experiments.TABLES)
+    assert counts["publish_figure"] == len(experiments.SWEEP_FIGURES) + len(
+        experiments.SLOPE_FIGURES
+    ) + len(experiments.WORLD_FIGURES)
+
+
+# -- a real smoke run, and what reruns ----------------------------------------------------------
+
+
+def test_smoke_all_runs_in_time_and_publishes_every_ready_target(built):
+    assert built["seconds"] <= SMOKE_LIMIT_S, f"smoke all took {built['seconds']:.0f} s"
+    repo = built["repo"]
+    for name in experiments.TABLES:
+        assert (repo / f"results/tables/{name}.csv").is_file()
+        assert (repo / f"results/tables/{name}.provenance.json").is_file()
+    for name in (
+        *experiments.SWEEP_FIGURES,
+        *experiments.SLOPE_FIGURES,
+        *experiments.WORLD_FIGURES,
+    ):
+        for ext in ("png", "pdf", "provenance.json"):
+            assert (repo / f"results/figures/{name}.{ext}").is_file(), (name, ext)
+    table4 = (repo / "results/tables/table4.csv").read_text().splitlines()
+    assert table4[0].startswith("strategy,setting,value,")
+    assert all(",20,0," in row for row in table4[1:])  # 20 episodes, none censored
+    # every stored artefact has its provenance record beside it
+    for folder in (repo / "results/store").glob("*/*"):
+        assert (folder / "provenance.json").is_file(), folder
+
+
+def test_nothing_to_be_done_after_a_build(built):
+    assert job_counts(smk(built["repo"], "-n", "all", configs=["config/smoke.yaml"])) == {}
+
+
+def test_deleting_results_rebuilds_identical_tables_and_figures(built):
+    tables = [k for k in built["first"] if k.startswith("results/tables/") and k.endswith(".csv")]
+    assert len(tables) == len(experiments.TABLES)
+    for k in tables:
+        assert built["first"][k] == built["second"][k], k
+    figures = [
+        k for k in built["first"] if k.startswith("results/figures/") and not k.endswith(".json")
+    ]
+    assert figures and all(built["first"][k] == built["second"][k] for k in figures)
+
+
+def test_changing_the_population_list_reruns_only_population_sweeps(built, tmp_path):
+    override = tmp_path / "pop.yaml"
+    override.write_text("sweeps:\n  population: [50, 75]\n")  # smoke: [50, 100]
+    counts = job_counts(
+        smk(built["repo"], "-n", "all", configs=["config/smoke.yaml", str(override)])
+    )
+    # one new population, with and without obstacles; Table 4 and Fig. 9's table; Figs. 6, 7, 9
+    assert counts == {
+        "cell": 2,
+        "sweep_table": 2,
+        "publish_table": 2,
+        "sweep_figure": 3,
+        "publish_figure": 3,
+        "all": 1,
+    }
+
+
+def test_an_unrelated_key_reruns_nothing(built, tmp_path):
+    repo = built["repo"]
+    assert (
+        job_counts(smk(repo, "-n", "all", "--config", "workers=2", configs=["config/smoke.yaml"]))
+        == {}
+    )
+    override = tmp_path / "collect.yaml"
+    override.write_text("sweeps:\n  collect: [1, 10, 30]\n")  # smoke: [1, 10]
+    configs = ["config/smoke.yaml", str(override)]
+    assert job_counts(smk(repo, "-n", "table4", "fig6", "fig7", configs=configs)) == {}
+    assert job_counts(smk(repo, "-n", "fig13", configs=configs))["cell"] == 1
+
+
+def insert_into_function(path: Path, function: str, line: str) -> None:
+    """Add ``line`` as the first statement after the docstring of a top-level ``function``."""
+    text = path.read_text()
+    node = next(
+        n for n in ast.parse(text).body if isinstance(n, ast.FunctionDef) and n.name == function
+    )
+    first = node.body[0]
+    after = first.end_lineno if isinstance(first, ast.Expr) else first.lineno - 1
+    indent = " " * first.col_offset
+    lines = text.splitlines(keepends=True)
+    lines.insert(after, f"{indent}{line}\n")
+    path.write_text("".join(lines))
+
+
+def test_editing_the_simulator_reruns_the_simulations_only(built):
+    repo = built["repo"]
+    engine = repo / "src/swarmcore/engine.py"
+    original = engine.read_text()
+    fp_before = store.CodeFingerprinter(repo / "src").fingerprint(
+        ["swarmcore.experiments:run_cell"]
+    )
+    try:
+        # a docstring or comment is not a code change
+        engine.write_text(
+            original.replace('"""The engine', '"""The (edited) engine', 1) + "# a comment\n"
+        )
+        assert job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"])) == {}
+        # a statement is
+        engine.write_text(original)
+        insert_into_function(engine, "simulate", "_edited = True")
+        fp_after = store.CodeFingerprinter(repo / "src").fingerprint(
+            ["swarmcore.experiments:run_cell"]
+        )
+        assert fp_after != fp_before
+        counts = job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"]))
+    finally:
+        engine.write_text(original)
+    plan_cells = 6  # the smoke config's distinct cells (see test_store)
+    assert counts["cell"] == plan_cells
+    assert counts["sweep_table"] == 4 and counts["slopes"] == 2
+    assert "world_figure" not in counts  # Figs. 2 and 8 do not run the engine
+    assert job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"])) == {}
+
+
+def test_editing_a_plot_reruns_the_plots_only(built):
+    repo = built["repo"]
+    plots = repo / "src/swarmcore/plots.py"
+    original = plots.read_text()
+    try:
+        insert_into_function(plots, "slope_figure", "_edited = True")
+        counts = job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"]))
+    finally:
+        plots.write_text(original)
+    assert counts == {"slope_figure": 2, "publish_figure": 2, "all": 1}
+
+
+# -- formatting and lint ----------------------------------------------------------------------
+
+
+def test_snakefmt_clean():
+    snakefmt = Path(sys.executable).with_name("snakefmt")
+    r = subprocess.run(
+        [str(snakefmt), "--check", "Snakefile", "workflow"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, output(r)
+
+
+def test_lint_reports_only_the_accepted_warning(fresh):
+    r = smk(fresh, "--lint")
+    titles = set(re.findall(r"^\s+\* (.+?):$", output(r), flags=re.M))
+    assert titles <= {"Specify a conda environment or container for each rule."}, titles

@@ -1,0 +1,81 @@
+# Helpers shared by every rule file. Config validation, the plan of artefacts, and the input,
+# param and target functions the rules call. No rules here, and no science: the plan is
+# swarmcore.experiments.plan, the keys and provenance swarmcore.store.
+
+import sys
+from pathlib import Path
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+# 1. The schema: a misspelled key or an out-of-range value stops here, before any job runs.
+validate(config, "../schemas/config.schema.yaml")
+
+# 2. This checkout's swarmcore (not whichever one is installed): the keys are fingerprints of
+#    the code in src/, and the adapter scripts import the same src/ (workflow/scripts/_stage.py).
+REPO = Path(workflow.basedir)
+sys.path.insert(0, str(REPO / "src"))
+
+from swarmcore import experiments  # noqa: E402
+
+# 3. Every artefact the config asks for, keyed by hash (DESIGN.md §7).
+try:
+    PLAN = experiments.plan(config, repo=REPO)
+except experiments.ConfigError as exc:
+    raise WorkflowError(f"config: {exc}") from None
+
+
+def artefact(rule_name, wildcards):
+    return PLAN.store.get(rule_name, wildcards.key)
+
+
+def store_inputs(rule_name):
+    """Named inputs of a store rule's job (upstream artefacts and source files)."""
+
+    def inputs(wildcards):
+        if rule_name == "cell" and wildcards.key in PLAN.cell_pending:
+            raise WorkflowError(PLAN.cell_pending[wildcards.key])
+        return artefact(rule_name, wildcards).input_paths()
+
+    return inputs
+
+
+def store_param(rule_name, name):
+    """One param of a store rule's job: key, spec (its parameters), seeds or code."""
+
+    def param(wildcards):
+        a = artefact(rule_name, wildcards)
+        return {"key": a.full_key, "spec": a.params, "seeds": a.seeds, "code": a.code}[
+            name
+        ]
+
+    return param
+
+
+def published_inputs(kind):
+    """The stored artefact (and its provenance) behind a published table or figure."""
+
+    def inputs(wildcards):
+        try:
+            a = experiments.published_source(PLAN, kind, wildcards.name)
+        except KeyError as exc:
+            raise WorkflowError(str(exc)) from None
+        return a.output_paths()
+
+    return inputs
+
+
+def target_files(target):
+    """The published files of a paper artefact; a pending one fails with its reason."""
+    if target in PLAN.pending:
+
+        def pending(wildcards):
+            raise WorkflowError(PLAN.pending[target])
+
+        return pending
+    return PLAN.files(target)
+
+
+wildcard_constraints:
+    key="[0-9a-f]{16}",
+    name="[a-z0-9]+",

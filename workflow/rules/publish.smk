@@ -1,0 +1,36 @@
+# Published names: results/tables/<name>.csv and results/figures/<name>.{png,pdf}, each a
+# copy (not a link) of a stored artefact, with that artefact's provenance record beside it.
+# A changed key changes these rules' input paths, so the copy is redone; nothing else is.
+
+
+rule publish_table:
+    """Copy a stored table (and its provenance) to results/tables/."""
+    input:
+        unpack(published_inputs("table")),
+    output:
+        table="results/tables/{name}.csv",
+        provenance="results/tables/{name}.provenance.json",
+    log:
+        "results/logs/publish/table-{name}.log",
+    localrule: True
+    threads: 1
+    shell:
+        "(cp {input.table:q} {output.table:q} && "
+        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"
+
+
+rule publish_figure:
+    """Copy a stored figure (PNG, PDF and provenance) to results/figures/."""
+    input:
+        unpack(published_inputs("figure")),
+    output:
+        png="results/figures/{name}.png",
+        pdf="results/figures/{name}.pdf",
+        provenance="results/figures/{name}.provenance.json",
+    log:
+        "results/logs/publish/figure-{name}.log",
+    localrule: True
+    threads: 1
+    shell:
+        "(cp {input.png:q} {output.png:q} && cp {input.pdf:q} {output.pdf:q} && "
+        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"

@@ -1,0 +1,62 @@
+"""Shared by the adapter scripts: the checkout's swarmcore, threads, the log, provenance.
+
+Every adapter is ``with stage(snakemake) as params: <one swarmcore call>``. On entry this
+puts the checkout's ``src/`` first on ``sys.path`` (so a copy of the repository runs its own
+code, the code its artefact keys were computed from), caps numba's threads at the job's
+``threads`` (Snakemake sets OMP_NUM_THREADS and friends, not NUMBA_NUM_THREADS), and sends
+stderr and logging to the rule's log file. On success it writes the provenance record
+(``output.provenance``) from the job's params, inputs, outputs and wall time. Before and after
+the work it checks that the rule's code still has the fingerprint its artefact key was
+computed with (an edit during a run fails the job instead of mislabelling its artefact).
+
+What this file does cannot change an artefact's content, so it is not part of the code
+fingerprints that key the artefacts (the adapter script of each rule is).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+SRC = Path(__file__).resolve().parents[2] / "src"
+
+
+@contextlib.contextmanager
+def stage(smk: Any) -> Iterator[Any]:
+    threads = max(1, int(smk.threads))
+    os.environ["NUMBA_NUM_THREADS"] = str(threads)  # read when numba is first imported
+    sys.path.insert(0, str(SRC))
+    log = open(smk.log[0], "w", buffering=1)  # noqa: SIM115 - kept open for the job's lifetime
+    sys.stderr = log
+    logging.basicConfig(
+        stream=log, level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s"
+    )
+    from swarmcore import experiments, store
+
+    stamp = experiments.check_code(smk.rule, smk.params.code, SRC.parent, "since it was planned")
+    started = store.now()
+    t0 = time.perf_counter()
+    logging.info("rule %s, key %s, %d thread(s)", smk.rule, smk.params.key, threads)
+    yield smk.params
+    experiments.check_code(smk.rule, smk.params.code, SRC.parent, "while the job ran", stamp)
+    outputs = [f for name, f in smk.output.items() if name != "provenance"]
+    store.write_provenance(
+        smk.output.provenance,
+        rule=smk.rule,
+        key=smk.params.key,
+        params=smk.params.spec,
+        seeds=smk.params.seeds,
+        code=smk.params.code,
+        inputs=list(smk.input),
+        outputs=outputs,
+        started=started,
+        wall_seconds=time.perf_counter() - t0,
+        threads=threads,
+    )
+    logging.info("done in %.1f s", time.perf_counter() - t0)
