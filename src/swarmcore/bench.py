@@ -46,11 +46,12 @@ def bench_strategy(
 
 
 def run(strategies: list[str] | None = None, **kw) -> dict:
-    names = strategies or sorted(REGISTRY)
+    names = strategies or sorted(n for n in REGISTRY if n != "mlp")
+    before = [round(x, 2) for x in os.getloadavg()]
     results = [bench_strategy(n, **kw) for n in names]
     return {
         "cpu_count": os.cpu_count(),
-        "loadavg_before": [round(x, 2) for x in os.getloadavg()],
+        "loadavg_before": before,
         "results": results,
         "loadavg_after": [round(x, 2) for x in os.getloadavg()],
     }

@@ -62,7 +62,19 @@ class PFSMS(Strategy):
         )  # fmt: skip
 
 
-REGISTRY: dict[str, type[Strategy]] = {"pfsms": PFSMS}
+# The comparison strategies subclass Strategy, so they are imported once it exists.
+from .arpso import ARPSO  # noqa: E402
+from .iges import IGES  # noqa: E402
+from .rpso import RPSO  # noqa: E402
+from .tfs import TFS  # noqa: E402
+
+REGISTRY: dict[str, type[Strategy]] = {
+    "pfsms": PFSMS,
+    "rpso": RPSO,
+    "arpso": ARPSO,
+    "iges": IGES,
+    "tfs": TFS,
+}
 
 
 def names() -> list[str]:
@@ -79,4 +91,17 @@ def make(name: str, **params: Any) -> Strategy:
     return cls(params=params)
 
 
-__all__ = ["Strategy", "PFSMS", "REGISTRY", "make", "names", "SEARCH", "PROCESSING", "DIFFUSION"]
+__all__ = [
+    "Strategy",
+    "PFSMS",
+    "RPSO",
+    "ARPSO",
+    "IGES",
+    "TFS",
+    "REGISTRY",
+    "make",
+    "names",
+    "SEARCH",
+    "PROCESSING",
+    "DIFFUSION",
+]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 # State codes of the paper's Table 1, dim 0.
 SEARCH = -1
@@ -105,3 +106,148 @@ def least_crowded_heading(up, down, left, right, r_angle, r_pick):
             centre = 0.0
         k += 1
     return wrap_heading(centre + (r_angle - 0.5) * 0.5 * math.pi)
+
+
+# Modes returned by :func:`target_rule`.
+NO_TARGET = 0
+COLLECT = 1
+GO_TO_TARGET = 2
+
+
+@nb.njit(inline="always", cache=True)
+def target_rule(found, tgt_x, tgt_y, vx, vy, target_radius):
+    """The target rules every strategy shares (research/strategies.md §1.1, §2.4 rules 1-2).
+
+    ``found``, ``tgt_x``, ``tgt_y`` are Table 1 dims 4-6 (the robot's own target, else the one
+    the nearest reporting neighbour perceives, as an offset). Returns ``(mode, heading)``:
+    ``COLLECT`` within r_t (the heading is the last displacement's, irrelevant while the
+    robot stays), ``GO_TO_TARGET`` with the heading straight at a farther target, else
+    ``NO_TARGET`` (heading 0, to be replaced by the strategy's own rule).
+    """
+    if found == 0.0:
+        return NO_TARGET, 0.0
+    if tgt_x * tgt_x + tgt_y * tgt_y <= target_radius * target_radius:
+        if vx == 0.0 and vy == 0.0:
+            return COLLECT, 0.0
+        return COLLECT, wrap_heading(fast_atan2(vy, vx))
+    return GO_TO_TARGET, wrap_heading(fast_atan2(tgt_y, tgt_x))
+
+
+#: Offsets are summed as integer multiples of 2**-20 (see :func:`neighbour_offset_sum`).
+OFFSET_QUANTUM = 1.0 / 1048576.0
+
+
+@nb.njit(fastmath={"reassoc"}, cache=True)
+def neighbour_fitness_sum(xe, ye, fe, i, r2):
+    """Sum of the fitness of robot i and every robot within sqrt(r2) of it (one episode's row).
+
+    Branch-free so that it vectorises; the reassociation that vectorising needs cannot change
+    the result because every summand is an integer-valued float (ring fitness), so the sum is
+    exact in any order and does not depend on the machine's vector width or on batching.
+    """
+    xi = xe[i]
+    yi = ye[i]
+    tot = 0.0
+    for j in range(xe.shape[0]):
+        dx = xe[j] - xi
+        dy = ye[j] - yi
+        m = 1.0 if dx * dx + dy * dy <= r2 else 0.0
+        tot += m * fe[j]
+    return tot
+
+
+@nb.njit(fastmath={"reassoc"}, cache=True)
+def neighbour_offset_sum(xe, ye, fe, i, r2, f_only, use_f):
+    """Count and summed offsets (from robot i) of the robots within sqrt(r2) of robot i.
+
+    With ``use_f`` only robots whose fitness equals ``f_only`` count. Robot i itself counts
+    (offset 0). Offsets are rounded to multiples of :data:`OFFSET_QUANTUM` before summing, so
+    that every summand is an integer-valued float and the vectorised (reassociated) sum is
+    exact in any order. Returns (count, sum_dx, sum_dy).
+    """
+    xi = xe[i]
+    yi = ye[i]
+    scale = 1.0 / OFFSET_QUANTUM
+    cnt = 0.0
+    sx = 0.0
+    sy = 0.0
+    for j in range(xe.shape[0]):
+        dx = xe[j] - xi
+        dy = ye[j] - yi
+        near = dx * dx + dy * dy <= r2
+        same = fe[j] == f_only
+        m = 1.0 if near & (same | (not use_f)) else 0.0
+        cnt += m
+        sx += m * np.rint(dx * scale)
+        sy += m * np.rint(dy * scale)
+    return cnt, sx * OFFSET_QUANTUM, sy * OFFSET_QUANTUM
+
+
+# atan(t) = t P(t^2) on [0, tan(pi/8)]: a degree-9 polynomial in t^2, least-squares fitted on
+# Chebyshev nodes (max error 4e-16 there, i.e. full double precision).
+_ATAN_P = (
+    0.999999999999999, -0.3333333333322423, 0.1999999997875621, -0.14285712680865273,
+    0.11111049368436234, -0.09089537783410218, 0.07673605709155577, -0.06506351800632437,
+    0.050258070270805866, -0.025328809978842952,
+)  # fmt: skip
+_TAN_PI_8 = 0.41421356237309503
+
+
+@nb.njit(inline="always", cache=True)
+def _atan_01(t):
+    """atan(t) for t in [0, 1]: atan(t) = pi/4 + atan((t - 1)/(t + 1)) above tan(pi/8)."""
+    base = 0.0
+    if t > _TAN_PI_8:
+        t = (t - 1.0) / (t + 1.0)
+        base = 0.25 * math.pi
+    z = t * t
+    p = _ATAN_P[9]
+    p = p * z + _ATAN_P[8]
+    p = p * z + _ATAN_P[7]
+    p = p * z + _ATAN_P[6]
+    p = p * z + _ATAN_P[5]
+    p = p * z + _ATAN_P[4]
+    p = p * z + _ATAN_P[3]
+    p = p * z + _ATAN_P[2]
+    p = p * z + _ATAN_P[1]
+    p = p * z + _ATAN_P[0]
+    return base + t * p
+
+
+@nb.njit(inline="always", cache=True)
+def fast_atan2(y, x):
+    """The angle of (x, y) in [-pi, pi], to about 1e-15 rad, several times faster than libm.
+
+    libm's atan2 costs about as much as the rest of a strategy's decision; this one is
+    plain arithmetic (so also the same on every platform). (0, 0) gives 0; the sign of a
+    zero is ignored (``y = -0.0`` with ``x < 0`` gives +pi, the heading convention).
+    """
+    ax = abs(x)
+    ay = abs(y)
+    if ax == 0.0 and ay == 0.0:
+        return 0.0
+    if ay <= ax:
+        a = _atan_01(ay / ax)
+    else:
+        a = 0.5 * math.pi - _atan_01(ax / ay)
+    if x < 0.0:
+        a = math.pi - a
+    if y < 0.0:
+        a = -a
+    return a
+
+
+#: Random directions are drawn from this many evenly spaced unit vectors (0.09 degrees apart),
+#: looked up instead of computing a cosine and a sine.
+N_DIRECTIONS = 4096
+_DIRECTIONS = np.stack(
+    [np.cos(TWO_PI * np.arange(N_DIRECTIONS) / N_DIRECTIONS),
+     np.sin(TWO_PI * np.arange(N_DIRECTIONS) / N_DIRECTIONS)], axis=1
+)  # fmt: skip
+
+
+@nb.njit(inline="always", cache=True)
+def random_direction(u):
+    """A unit vector at angle 2 pi k / N_DIRECTIONS, k = floor(u N_DIRECTIONS), u in [0, 1)."""
+    k = int(u * N_DIRECTIONS)
+    return _DIRECTIONS[k, 0], _DIRECTIONS[k, 1]
