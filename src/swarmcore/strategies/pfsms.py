@@ -76,10 +76,13 @@ from ..sensing import (
 )  # fmt: skip
 from .common import (
     DIFFUSION,
+    NO_TARGET,
     PROCESSING,
     SEARCH,
     TWO_PI,
+    fast_atan2,
     least_crowded_heading,
+    target_rule,
     triangulate,
     wrap_heading,
 )
@@ -127,7 +130,7 @@ def _search_heading(f, w, r_angle):
         dy = w * vy + (1.0 - w) * gy
     if dx * dx + dy * dy < 1e-18:
         return wrap_heading(TWO_PI * r_angle)
-    return wrap_heading(math.atan2(dy, dx))
+    return wrap_heading(fast_atan2(dy, dx))
 
 
 @nb.njit(inline="always", cache=True)
@@ -140,15 +143,9 @@ def decide(f, p_ini, w, t_b, target_radius):
     state = int(f[F_STATE])
     vx = f[F_VX]
     vy = f[F_VY]
-    if f[F_FOUND] != 0.0:
-        tx = f[F_TGT_X]
-        ty = f[F_TGT_Y]
-        if tx * tx + ty * ty <= target_radius * target_radius:
-            # Rule 1: at the target; the heading is irrelevant while collecting.
-            if vx == 0.0 and vy == 0.0:
-                return 0.0, PROCESSING
-            return wrap_heading(math.atan2(vy, vx)), PROCESSING
-        return wrap_heading(math.atan2(ty, tx)), PROCESSING  # rule 2
+    mode, heading = target_rule(f[F_FOUND], f[F_TGT_X], f[F_TGT_Y], vx, vy, target_radius)
+    if mode != NO_TARGET:  # rules 1-2: collect, or head for a neighbour's target
+        return heading, PROCESSING
     if f[F_HIST_N] == 0.0:  # rule 3
         return least_crowded_heading(f[F_UP], f[F_DOWN], f[F_LEFT], f[F_RIGHT], r3, r4), DIFFUSION
     if state != PROCESSING and r1 < p_ini ** (f[F_TSTATE] + 1.0):  # rule 4
@@ -157,7 +154,7 @@ def decide(f, p_ini, w, t_b, target_radius):
                 return least_crowded_heading(
                     f[F_UP], f[F_DOWN], f[F_LEFT], f[F_RIGHT], r3, r4
                 ), state
-            return wrap_heading(math.atan2(vy, vx)), state
+            return wrap_heading(fast_atan2(vy, vx)), state
         return _search_heading(f, w, r3), state
     n = f[F_NB]  # rule 5
     pd = 0.0 if n <= t_b else 1.0 - t_b / n
