@@ -65,6 +65,7 @@ class PFSMS(Strategy):
 # The comparison strategies subclass Strategy, so they are imported once it exists.
 from .arpso import ARPSO  # noqa: E402
 from .iges import IGES  # noqa: E402
+from .mlp import MLP  # noqa: E402
 from .rpso import RPSO  # noqa: E402
 from .tfs import TFS  # noqa: E402
 
@@ -74,11 +75,12 @@ REGISTRY: dict[str, type[Strategy]] = {
     "arpso": ARPSO,
     "iges": IGES,
     "tfs": TFS,
+    "mlp": MLP,
 }
 
 
 def names() -> list[str]:
-    return sorted(REGISTRY) + ["mlp"]
+    return sorted(REGISTRY)
 
 
 def make(name: str, **params: Any) -> Strategy:

@@ -1,0 +1,727 @@
+"""The network of stage 1 and its training (paper §4.2.2-4.2.3, Fig. 4, Eq. 3).
+
+A feed-forward network 30-128-256-256-128-2 maps the normalised Table-1 features (Eq. 2) to
+Table 2's decision, the next heading and the next state. Four types (§4.2.3): ReLU or SELU
+(lambda 1.0507, alpha 1.6733, torch.nn.SELU), each with or without greedy layer-wise
+stacked auto-encoder (SAE) pre-training: ``ReLU_NoSAE``, ``ReLU_SAE``, ``SeLU_NoSAE``,
+``SeLU_SAE``.
+
+What the paper fixes: weights initialised with variance 1/n (n the fan-in), dropout with
+keep probability 0.98 (ReLU) or 0.97 (SELU; plain dropout, not alpha-dropout), Adam, the
+learning rate of Eq. 3, batch 500, at most 1e6 iterations, the network with the lowest
+validation error kept, MSE on the two outputs.
+
+Where the paper is silent (our choices):
+
+* **targets**: the heading is divided by pi (``heading_scale``), so both outputs lie in
+  [-1, 1] and weigh alike in the MSE (a heading in radians would weigh ~10x more than the
+  state); the reported errors are in these units, and also with the heading in radians
+  (``errors_radians``, the units the paper's Table 3 most likely used). The scale is stored in
+  the weights file (``output_scale``). The heading error is ``pred - target`` as the paper
+  says (``heading_error="plain"``); ``"wrapped"`` takes the angular difference instead, so
+  that -pi + e and pi - e are close (an option for experiments, not the paper's).
+* biases start at 0; dropout follows every hidden activation, none on the input; its masks
+  are drawn by numpy (:class:`MaskDropout`), which is faster than torch's on the CPU;
+* Adam with torch's defaults (betas 0.9, 0.999, eps 1e-8; the fused implementation);
+* batches are drawn uniformly with replacement (a seeded ``torch.Generator``), which makes
+  a run's state small and its resumption exact;
+* the validation error is measured every ``eval_every`` steps in eval mode (no dropout) on
+  the whole validation split; optionally training stops after ``patience`` evaluations
+  without improvement (default: never, the paper runs to the iteration cap);
+* SAE: for each hidden layer in turn, an auto-encoder whose encoder is that layer (with its
+  activation) and whose decoder is a linear layer back to its input is trained to
+  reconstruct the (fixed) output of the layers below, on the training features, with Adam,
+  batch 500 and Eq. 3 restarted at count 0, for ``sae_steps`` steps, without dropout; the
+  output layer is not pre-trained. Then the whole network is fine-tuned as without SAE.
+
+Weights are saved as a flat dict of tensors with ``torch.save`` and read back with
+``torch.load(weights_only=True)``: no pickled code. A missing, unreadable or ill-shaped file
+raises :class:`WeightsError`, one line naming the file and what is wrong.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import json
+import math
+import os
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from torch import nn
+
+from . import rng
+from .dataset import Dataset, Samples
+from .io import atomic_write
+from .world import ParameterError
+
+#: Fig. 4: input, four hidden layers, output.
+LAYERS = (30, 128, 256, 256, 128, 2)
+#: §4.2.3: the keep probability of dropout per activation.
+KEEP_PROB = {"relu": 0.98, "selu": 0.97}
+#: The paper's four network types (§4.2.3) -> (activation, SAE pre-training).
+NET_TYPES = {
+    "ReLU_NoSAE": ("relu", False),
+    "ReLU_SAE": ("relu", True),
+    "SeLU_NoSAE": ("selu", False),
+    "SeLU_SAE": ("selu", True),
+}
+#: Eq. 3.
+LR_MAX, LR_MIN, LR_DECAY = 3e-3, 1e-6, 1e5
+#: Targets are (heading / pi, state): see the module docstring.
+OUTPUT_SCALE = (math.pi, 1.0)
+_ACTIVATION_CODE = {"relu": 0, "selu": 1}
+_TRAIN_LABEL = 30  # seed tree label (swarmcore.rng) of the training seeds
+_FORMAT = 1  # weights file format version
+
+
+class WeightsError(ParameterError):
+    """A weights or checkpoint file that is missing, unreadable or not a network of Fig. 4."""
+
+
+def parse_net_type(name: str) -> tuple[str, bool]:
+    """``'ReLU_NoSAE'`` (any case) -> ``('relu', False)``."""
+    for key, value in NET_TYPES.items():
+        if key.lower() == str(name).lower():
+            return value
+    raise ParameterError(f"net_type={name!r} is not known (allowed: {', '.join(NET_TYPES)})")
+
+
+def learning_rate(
+    count: int, lr_max: float = LR_MAX, lr_min: float = LR_MIN, decay: float = LR_DECAY
+) -> float:
+    """Eq. 3: lr = lr_min + (lr_max - lr_min) * exp(-count / decay_factor)."""
+    return lr_min + (lr_max - lr_min) * math.exp(-count / decay)
+
+
+# --- the network --------------------------------------------------------------------------
+
+
+class MaskDropout(nn.Module):
+    """Dropout with keep probability ``keep`` (§4.2.3), masks drawn by numpy on the CPU.
+
+    torch's CPU dropout draws one Mersenne-Twister number per element, which made it about
+    40% of a training step; with ``rng`` set (a numpy Generator, PCG64) the mask comes from
+    32-bit words compared with round(keep * 2**32), i.e. keep to within 1.2e-10, and a step
+    is ~25% faster. Without ``rng`` (or on CUDA) this is ``torch.nn.functional.dropout``.
+    """
+
+    def __init__(self, keep: float) -> None:
+        super().__init__()
+        self.keep = float(keep)
+        self.rng: np.random.Generator | None = None
+        self._threshold = np.uint64(round(self.keep * 2**32))
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if not self.training or self.keep >= 1.0:
+            return x
+        if self.rng is None or x.device.type != "cpu":
+            return nn.functional.dropout(x, 1.0 - self.keep, True)
+        n = x.numel()
+        words = self.rng.bit_generator.random_raw((n + 1) // 2).view(np.uint32)[:n]
+        scale = np.float32(1.0 / self.keep)
+        mask = np.where(words < self._threshold, scale, np.float32(0.0)).reshape(x.shape)
+        return x * torch.from_numpy(mask)
+
+
+class FNN(nn.Module):
+    """The feed-forward network of Fig. 4, with dropout after every hidden activation."""
+
+    def __init__(self, activation: str = "relu", sizes: tuple[int, ...] = LAYERS) -> None:
+        super().__init__()
+        if activation not in KEEP_PROB:
+            raise ParameterError(f"activation={activation!r} is not known (allowed: relu, selu)")
+        self.activation = activation
+        self.sizes = tuple(sizes)
+        pairs = zip(sizes[:-1], sizes[1:], strict=True)
+        self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairs)
+        self.act = nn.ReLU() if activation == "relu" else nn.SELU()  # SELU: Eq. 1, [20]'s constants
+        self.dropout = MaskDropout(keep=KEEP_PROB[activation])
+        init_weights(self)
+
+    def hidden(self, x: torch.Tensor, layers: int) -> torch.Tensor:
+        """The output of the first ``layers`` hidden layers (dropout applies in train mode)."""
+        for lin in self.layers[:layers]:
+            x = self.dropout(self.act(lin(x)))
+        return x
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.layers[-1](self.hidden(x, len(self.layers) - 1))
+
+
+def init_weights(module: nn.Module) -> None:
+    """§4.2.2: every weight ~ N(0, 1/n), n the fan-in (LeCun normal); biases 0."""
+    for m in module.modules():
+        if isinstance(m, nn.Linear):
+            with torch.no_grad():
+                m.weight.normal_(0.0, 1.0 / math.sqrt(m.in_features))
+                m.bias.zero_()
+
+
+# --- weights files ------------------------------------------------------------------------
+
+
+@dataclass
+class Weights:
+    """A trained network with the input statistics it expects (what the ``mlp`` strategy loads)."""
+
+    activation: str
+    layers: list[tuple[np.ndarray, np.ndarray]]  # (weight (out, in), bias (out,)) float32
+    mean: np.ndarray  # (30,) float32, Eq. 2
+    std: np.ndarray  # (30,) float32
+    output_scale: np.ndarray = field(default_factory=lambda: np.array(OUTPUT_SCALE, np.float32))
+
+    @classmethod
+    def from_network(cls, net: FNN, mean: np.ndarray, std: np.ndarray) -> Weights:
+        layers = [
+            (lin.weight.detach().cpu().numpy().copy(), lin.bias.detach().cpu().numpy().copy())
+            for lin in net.layers
+        ]
+        return cls(
+            net.activation, layers, np.asarray(mean, np.float32), np.asarray(std, np.float32)
+        )
+
+    def network(self) -> FNN:
+        """An :class:`FNN` with these weights, in eval mode (no dropout)."""
+        net = FNN(self.activation)
+        with torch.no_grad():
+            for lin, (w, b) in zip(net.layers, self.layers, strict=True):
+                lin.weight.copy_(torch.from_numpy(w))
+                lin.bias.copy_(torch.from_numpy(b))
+        return net.eval()
+
+    def head(self) -> np.ndarray:
+        """The output layer as one float64 vector, weight (2 x 128, row-major) then bias (2):
+        the 258 values that GFWA evolves in stage 2 (§4.3)."""
+        w, b = self.layers[-1]
+        return np.concatenate([w.ravel(), b]).astype(np.float64)
+
+    def with_head(self, vector: np.ndarray) -> Weights:
+        """A copy with the output layer replaced by ``vector`` (the layout of :meth:`head`)."""
+        w, b = self.layers[-1]
+        v = np.asarray(vector, dtype=np.float64).ravel()
+        if v.size != w.size + b.size:
+            raise ParameterError(
+                f"head: {v.size} values given, the output layer has {w.size + b.size}"
+            )
+        head = (v[: w.size].reshape(w.shape).astype(np.float32), v[w.size :].astype(np.float32))
+        return Weights(
+            self.activation, [*self.layers[:-1], head], self.mean, self.std, self.output_scale
+        )
+
+    def tensors(self) -> dict[str, torch.Tensor]:
+        out: dict[str, torch.Tensor] = {}
+        for i, (w, b) in enumerate(self.layers):
+            out[f"layers.{i}.weight"] = torch.from_numpy(np.ascontiguousarray(w, np.float32))
+            out[f"layers.{i}.bias"] = torch.from_numpy(np.ascontiguousarray(b, np.float32))
+        out["input_mean"] = torch.from_numpy(np.asarray(self.mean, np.float32))
+        out["input_std"] = torch.from_numpy(np.asarray(self.std, np.float32))
+        out["output_scale"] = torch.from_numpy(np.asarray(self.output_scale, np.float32))
+        out["activation"] = torch.tensor(_ACTIVATION_CODE[self.activation], dtype=torch.int64)
+        out["format"] = torch.tensor(_FORMAT, dtype=torch.int64)
+        return out
+
+
+def save_weights(path: str | os.PathLike, weights: Weights) -> Path:
+    """Write ``weights`` as a flat dict of tensors (torch.save), atomically."""
+    tensors = weights.tensors()
+    return atomic_write(path, lambda p: torch.save(tensors, p))
+
+
+def _expected_shapes(sizes: tuple[int, ...] = LAYERS) -> dict[str, tuple[int, ...]]:
+    shapes: dict[str, tuple[int, ...]] = {}
+    for i, (a, b) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+        shapes[f"layers.{i}.weight"] = (b, a)
+        shapes[f"layers.{i}.bias"] = (b,)
+    shapes.update(input_mean=(sizes[0],), input_std=(sizes[0],), output_scale=(sizes[-1],))
+    shapes.update(activation=(), format=())
+    return shapes
+
+
+def _read(path: Path, what: str) -> Any:
+    if not path.exists():
+        raise WeightsError(f"{what} {path}: no such file")
+    if not path.is_file():
+        raise WeightsError(f"{what} {path}: not a file")
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as exc:  # truncated zip, garbage, a pickle with code: all unreadable here
+        raise WeightsError(f"{what} {path}: not a readable torch file ({_one_line(exc)})") from None
+
+
+def load_weights(path: str | os.PathLike) -> Weights:
+    """Read a file written by :func:`save_weights`; :class:`WeightsError` if it is not one."""
+    path = Path(path)
+    obj = _read(path, "weights file")
+    if not isinstance(obj, dict):
+        raise WeightsError(
+            f"weights file {path}: holds a {type(obj).__name__}, not a dict of tensors"
+        )
+    for key, shape in _expected_shapes().items():
+        if key not in obj:
+            raise WeightsError(f"weights file {path}: tensor {key!r} is missing")
+        t = obj[key]
+        if not isinstance(t, torch.Tensor):
+            raise WeightsError(
+                f"weights file {path}: {key!r} is a {type(t).__name__}, not a tensor"
+            )
+        if tuple(t.shape) != shape:
+            raise WeightsError(
+                f"weights file {path}: tensor {key!r} has shape {list(t.shape)}, "
+                f"the network of Fig. 4 needs {list(shape)}"
+            )
+        if key not in ("activation", "format"):
+            if not t.is_floating_point():
+                raise WeightsError(
+                    f"weights file {path}: tensor {key!r} is {t.dtype}, not floating"
+                )
+            if not bool(torch.isfinite(t).all()):
+                raise WeightsError(f"weights file {path}: tensor {key!r} holds NaN or inf")
+    codes = {v: k for k, v in _ACTIVATION_CODE.items()}
+    code = int(obj["activation"])
+    if code not in codes:
+        raise WeightsError(
+            f"weights file {path}: activation code {code} is not known (0 relu, 1 selu)"
+        )
+    if int(obj["format"]) != _FORMAT:
+        raise WeightsError(f"weights file {path}: format {int(obj['format'])}, expected {_FORMAT}")
+    if bool((obj["input_std"] <= 0).any()):
+        raise WeightsError(f"weights file {path}: tensor 'input_std' has values <= 0")
+
+    def arr(key: str) -> np.ndarray:
+        return obj[key].detach().to(torch.float32).numpy().copy()
+
+    n = len(LAYERS) - 1
+    layers = [(arr(f"layers.{i}.weight"), arr(f"layers.{i}.bias")) for i in range(n)]
+    return Weights(codes[code], layers, arr("input_mean"), arr("input_std"), arr("output_scale"))
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    if len(text) > 160:
+        text = text[:157] + "..."
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+# --- batched inference --------------------------------------------------------------------
+
+
+class Policy:
+    """The network as a batched decision function for the simulator (float32, no autograd).
+
+    Eq. 2's normalisation is folded into the first layer (W' = W / s, b' = b - W' mu, in
+    float64, then float32), which saves one pass over the inputs. Rows go through in chunks of
+    ``chunk`` (default 2048: the fastest on our 2-core machines, performance.md §3.2) with
+    pre-allocated buffers, ``addmm`` and in-place activations. The result of a row does not
+    depend on the chunk it lands in (checked in the tests): MKL's sgemm gives identical rows
+    for every batch size except a single row, which is therefore padded to two.
+    """
+
+    def __init__(self, weights: Weights, chunk: int = 2048) -> None:
+        if chunk < 2:
+            raise ParameterError(f"chunk={chunk} is out of range (an integer >= 2)")
+        self.activation = weights.activation
+        self.chunk = int(chunk)
+        self.output_scale = np.asarray(weights.output_scale, np.float64)
+        (w0, b0), *rest = weights.layers
+        mean = np.asarray(weights.mean, np.float64)
+        std = np.asarray(weights.std, np.float64)
+        w0f = np.asarray(w0, np.float64) / std[None, :]
+        b0f = np.asarray(b0, np.float64) - w0f @ mean
+        mats = [(w0f, b0f)] + [
+            (np.asarray(w, np.float64), np.asarray(b, np.float64)) for w, b in rest
+        ]
+        # (in, out) contiguous: the layout addmm(b, x, W) reads fastest.
+        self.w = [torch.from_numpy(np.ascontiguousarray(w.T, np.float32)) for w, _ in mats]
+        self.b = [torch.from_numpy(b.astype(np.float32)) for _, b in mats]
+        self.width = [w.shape[1] for w in self.w]
+        self._bufs: list[torch.Tensor] = []
+        self._x = torch.empty(0, self.w[0].shape[0])
+
+    def _buffers(self, rows: int) -> list[torch.Tensor]:
+        if not self._bufs or self._bufs[0].shape[0] < rows:
+            self._bufs = [torch.empty(rows, n) for n in self.width]
+        return self._bufs
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Raw outputs (R, 2) for raw (un-normalised) float32 features (R, 30)."""
+        r = x.shape[0]
+        out = torch.empty(r, self.width[-1])
+        bufs = self._buffers(min(self.chunk, max(r, 2)))
+        last = len(self.w) - 1
+        with torch.inference_mode():
+            for s in range(0, r, self.chunk):
+                h = x[s : s + self.chunk]
+                n = h.shape[0]
+                if n == 1:  # MKL takes another path for one row; keep rows batch-invariant
+                    h = torch.cat([h, h])
+                for k, (w, b) in enumerate(zip(self.w, self.b, strict=True)):
+                    o = bufs[k][: h.shape[0]]
+                    torch.addmm(b, h, w, out=o)
+                    if k < last:
+                        if self.activation == "relu":
+                            o.relu_()
+                        else:
+                            torch.nn.functional.selu(o, inplace=True)
+                    h = o
+                out[s : s + n] = h[:n]
+        return out
+
+    def decide(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Table 2's decision for raw features (R, 30): heading in (-pi, pi], state -1, 0 or 1."""
+        r = features.shape[0]
+        if self._x.shape[0] < r:
+            self._x = torch.empty(max(r, 2), self.w[0].shape[0])
+        x = self._x[:r]
+        x.copy_(torch.from_numpy(np.ascontiguousarray(features)))  # float64 -> float32
+        y = self.forward(x).numpy().astype(np.float64)
+        heading = wrap(y[:, 0] * self.output_scale[0])
+        state = np.rint(np.clip(y[:, 1] * self.output_scale[1], -1.0, 1.0)).astype(np.int8)
+        return heading, state
+
+
+def wrap(a: np.ndarray) -> np.ndarray:
+    """Angles into (-pi, pi] (Table 2), elementwise."""
+    a = a - 2.0 * np.pi * np.floor((a + np.pi) / (2.0 * np.pi))  # [-pi, pi)
+    return np.where(a <= -np.pi, a + 2.0 * np.pi, a)
+
+
+# --- training -----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything that determines one training run (§4.2.2-4.2.3); defaults are the paper's."""
+
+    net_type: str = "ReLU_NoSAE"
+    seed: int = 0
+    max_steps: int = 1_000_000  # "maximum number of iterations is 1e6"
+    batch: int = 500
+    lr_max: float = LR_MAX
+    lr_min: float = LR_MIN
+    lr_decay: float = LR_DECAY
+    eval_every: int = 1000  # validation error and checkpoint every K steps
+    patience: int | None = None  # stop after this many evaluations without improvement
+    sae_steps: int = 20_000  # per hidden layer, SAE types only (the paper is silent)
+    heading_scale: float = OUTPUT_SCALE[0]  # the heading target is heading / heading_scale
+    heading_error: str = "plain"  # "plain" (pred - y) or "wrapped" (the angular difference)
+    threads: int = 1
+    device: str | None = None  # None: CUDA when present, else CPU
+
+    def __post_init__(self) -> None:
+        parse_net_type(self.net_type)
+        for name in ("max_steps", "batch", "eval_every", "threads"):
+            if getattr(self, name) < 1:
+                raise ParameterError(
+                    f"{name}={getattr(self, name)} is out of range (an integer >= 1)"
+                )
+        if self.sae_steps < 0:
+            raise ParameterError(f"sae_steps={self.sae_steps} is out of range (an integer >= 0)")
+        if self.heading_error not in ("plain", "wrapped"):
+            raise ParameterError(
+                f"heading_error={self.heading_error!r} is not known (allowed: plain, wrapped)"
+            )
+        if not self.heading_scale > 0:
+            raise ParameterError(f"heading_scale={self.heading_scale} is out of range (> 0)")
+        if self.patience is not None and self.patience < 1:
+            raise ParameterError(
+                f"patience={self.patience} is out of range (an integer >= 1 or None)"
+            )
+
+    def identity(self) -> dict[str, Any]:
+        """The fields that must match for a checkpoint to be resumed (not threads, device)."""
+        d = asdict(self)
+        d.pop("threads")
+        d.pop("device")
+        return d
+
+
+@dataclass
+class TrainResult:
+    """Errors of the kept (lowest validation error) network, in the target units above."""
+
+    net_type: str
+    seed: int
+    train_error: float
+    validation_error: float
+    test_error: float
+    per_output: dict[str, list[float]]  # split -> [heading MSE, state MSE], training units
+    errors_radians: dict[str, float]  # split -> mean MSE with the heading in radians
+    best_step: int
+    steps: int
+    seconds: float
+    ms_per_step: float
+    history: list[tuple[int, float]]  # (step, validation error)
+    sae: list[dict[str, float]]  # per pre-trained layer: reconstruction MSE before and after
+    device: str
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def targets(samples: Samples, heading_scale: float = OUTPUT_SCALE[0]) -> np.ndarray:
+    """(n, 2) float32: heading / heading_scale and state, the network's outputs in training."""
+    y = np.stack([samples.heading / heading_scale, samples.state.astype(np.float64)], axis=1)
+    return y.astype(np.float32)
+
+
+@contextlib.contextmanager
+def _torch_settings(threads: int) -> Iterator[None]:
+    """One thread, deterministic algorithms (restored afterwards)."""
+    prev_threads = torch.get_num_threads()
+    prev_det = torch.are_deterministic_algorithms_enabled()
+    os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")  # cuBLAS determinism
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(True)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(prev_threads)
+        torch.use_deterministic_algorithms(prev_det)
+
+
+def _difference(pred: torch.Tensor, y: torch.Tensor, period: float | None) -> torch.Tensor:
+    """pred - y; with ``period``, the heading column's difference wrapped into [-p/2, p/2)."""
+    d = pred - y
+    if period is None:
+        return d
+    h = d[:, :1]
+    h = h - period * torch.floor(h / period + 0.5)
+    return torch.cat([h, d[:, 1:]], dim=1)
+
+
+def _mse(
+    net: nn.Module, x: torch.Tensor, y: torch.Tensor, period: float | None, rows: int = 16384
+) -> torch.Tensor:
+    """Per-output MSE (2,) of ``net`` in eval mode, in chunks; float64 accumulation."""
+    was = net.training
+    net.eval()
+    total = torch.zeros(y.shape[1], dtype=torch.float64, device=y.device)
+    with torch.no_grad():
+        for s in range(0, x.shape[0], rows):
+            d = _difference(net(x[s : s + rows]), y[s : s + rows], period)
+            total += (d.double() ** 2).sum(dim=0)
+    net.train(was)
+    return (total / max(x.shape[0], 1)).cpu()
+
+
+def _rng_state(net: FNN, gen: torch.Generator, device: torch.device) -> dict[str, Any]:
+    mask = net.dropout.rng
+    state = {
+        "cpu": torch.get_rng_state(),
+        "batch": gen.get_state(),
+        "mask": json.dumps(mask.bit_generator.state) if mask is not None else "",
+    }
+    if device.type == "cuda":
+        state["cuda"] = torch.cuda.get_rng_state(device)
+    return state
+
+
+def _set_rng_state(
+    state: dict[str, Any], net: FNN, gen: torch.Generator, device: torch.device
+) -> None:
+    torch.set_rng_state(state["cpu"])
+    gen.set_state(state["batch"])
+    if state["mask"] and net.dropout.rng is not None:
+        net.dropout.rng.bit_generator.state = json.loads(state["mask"])
+    if device.type == "cuda" and "cuda" in state:
+        torch.cuda.set_rng_state(state["cuda"], device)
+
+
+def _save_checkpoint(path: Path, ck: dict[str, Any]) -> None:
+    atomic_write(path, lambda p: torch.save(ck, p))
+
+
+def _data_identity(data: Dataset) -> list[int]:
+    return [len(data.train), len(data.validation), len(data.test)]
+
+
+def train(
+    data: Dataset,
+    config: TrainConfig,
+    *,
+    out: str | os.PathLike | None = None,
+    checkpoint: str | os.PathLike | None = None,
+    callback: Callable[[str, int], None] | None = None,
+) -> TrainResult:
+    """Train one network of ``config.net_type`` on ``data``; keep the lowest validation error.
+
+    ``out``: where the kept network goes (:func:`save_weights`, with the training split's
+    statistics). ``checkpoint``: written atomically every ``eval_every`` steps and at the end
+    of every phase (model, optimizer, random states, best so far); if it exists, training
+    resumes from it and ends with exactly the weights of an uninterrupted run.
+    ``callback(phase, step)`` is called after every step, after the checkpoint when one is due.
+    """
+    activation, sae = parse_net_type(config.net_type)
+    device = torch.device(config.device or ("cuda" if torch.cuda.is_available() else "cpu"))
+    ck_path = Path(checkpoint) if checkpoint is not None else None
+    t_start = time.perf_counter()
+    with _torch_settings(config.threads):
+        xs = {s: _normalised(data, s, device) for s in ("train", "validation", "test")}  # Eq. 2
+        hs = config.heading_scale
+        period = 2.0 * math.pi / hs if config.heading_error == "wrapped" else None
+        ys = {s: torch.from_numpy(targets(data.split(s), hs)).to(device) for s in xs}
+        if len(xs["train"]) == 0 or len(xs["validation"]) == 0:
+            raise ParameterError("train: the training and validation splits must not be empty")
+        # Three streams from the seed: initial weights, batches, dropout masks.
+        seeds = [int(v) for v in rng.stream(config.seed, _TRAIN_LABEL).integers(2**62, size=3)]
+        torch.manual_seed(seeds[0])
+        net = FNN(activation).to(device)
+        gen = torch.Generator().manual_seed(seeds[1])
+        net.dropout.rng = np.random.Generator(np.random.PCG64(seeds[2]))
+        phases: list[tuple[str, int]] = []  # (name, steps): "sae<k>" (layer k) or "supervised"
+        if sae:
+            phases += [(f"sae{k}", config.sae_steps) for k in range(len(LAYERS) - 2)]
+        phases.append(("supervised", config.max_steps))
+
+        st: dict[str, Any] = {
+            "phase": 0, "step": 0, "best_error": math.inf, "best_step": 0, "best_model": {},
+            "history": [], "sae": [], "stale": 0, "done": False, "elapsed": 0.0, "steps_run": 0,
+        }  # fmt: skip
+        resumed = (
+            _resume(ck_path, config, data) if ck_path is not None and ck_path.exists() else None
+        )
+        if resumed is not None:
+            net.load_state_dict(resumed["model"])
+            st.update({k: resumed[k] for k in st})
+        n_train = xs["train"].shape[0]
+        steps_here = 0
+        t_loop = time.perf_counter()
+        while not st["done"] and st["phase"] < len(phases):
+            name, n_steps = phases[st["phase"]]
+            layer = int(name[3:]) if name.startswith("sae") else None
+            if resumed is not None and st["step"] == 0:
+                _set_rng_state(resumed["rng"], net, gen, device)  # before this phase's draws
+            dec = None
+            if layer is not None:
+                enc = net.layers[layer]
+                dec = nn.Linear(enc.out_features, enc.in_features).to(device)
+                init_weights(dec)  # the decoder of layer k's auto-encoder, also variance 1/n
+                params = list(enc.parameters()) + list(dec.parameters())
+            else:
+                params = list(net.parameters())
+            opt = torch.optim.Adam(params, lr=config.lr_max, fused=True)  # one kernel, ~10% faster
+            if resumed is not None and st["step"] > 0:
+                if dec is not None:
+                    dec.load_state_dict(resumed["decoder"])
+                opt.load_state_dict(resumed["optimizer"])
+                # after the decoder's initial draws, which the checkpointed run made earlier
+                _set_rng_state(resumed["rng"], net, gen, device)
+            elif layer is not None and n_steps > 0:
+                st["sae"].append(
+                    {"layer": layer, "before": _sae_error(net, dec, layer, xs["validation"])}
+                )
+            resumed = None
+            net.train()
+            while st["step"] < n_steps and not st["done"]:
+                count = st["step"]
+                lr = learning_rate(count, config.lr_max, config.lr_min, config.lr_decay)  # Eq. 3
+                for g in opt.param_groups:
+                    g["lr"] = lr
+                idx = torch.randint(n_train, (config.batch,), generator=gen).to(device)
+                xb = xs["train"].index_select(0, idx)
+                if layer is None:
+                    d = _difference(net(xb), ys["train"].index_select(0, idx), period)
+                    loss = (d**2).mean()
+                else:
+                    with torch.no_grad():  # the layers below are fixed while layer k learns
+                        net.eval()
+                        h = net.hidden(xb, layer)
+                        net.train()
+                    loss = nn.functional.mse_loss(dec(net.act(net.layers[layer](h))), h)
+                opt.zero_grad(set_to_none=True)
+                loss.backward()
+                opt.step()
+                st["step"] += 1
+                st["steps_run"] += 1
+                steps_here += 1
+                end = st["step"] == n_steps
+                due = st["step"] % config.eval_every == 0 or end
+                if due and layer is None:
+                    err = float(_mse(net, xs["validation"], ys["validation"], period).mean())
+                    st["history"].append([st["step"], err])
+                    if err < st["best_error"]:
+                        st.update(best_error=err, best_step=st["step"], stale=0)
+                        st["best_model"] = copy.deepcopy(net.state_dict())
+                    else:
+                        st["stale"] += 1
+                    if config.patience is not None and st["stale"] >= config.patience:
+                        st["done"] = True
+                if end and layer is not None:
+                    st["sae"][-1]["after"] = _sae_error(net, dec, layer, xs["validation"])
+                if due and ck_path is not None:
+                    ck = {
+                        **st, "elapsed": st["elapsed"] + time.perf_counter() - t_start,
+                        "config": config.identity(), "data": _data_identity(data),
+                        "model": net.state_dict(), "rng": _rng_state(net, gen, device),
+                        "decoder": dec.state_dict() if dec is not None else {},
+                        "optimizer": opt.state_dict(),
+                    }  # fmt: skip
+                    if end:  # the next phase starts afresh: no optimizer to carry over
+                        ck.update(phase=st["phase"] + 1, step=0, decoder={}, optimizer={})
+                    _save_checkpoint(ck_path, ck)
+                if callback is not None:
+                    callback(name, st["step"])
+            if st["step"] == n_steps:
+                st["phase"] += 1
+                st["step"] = 0
+        loop_seconds = time.perf_counter() - t_loop
+        best = FNN(activation).to(device)
+        best.load_state_dict(st["best_model"] if st["best_model"] else net.state_dict())
+        best.eval()
+        per = {s: [float(v) for v in _mse(best, xs[s], ys[s], period)] for s in xs}
+        if out is not None:
+            weights = Weights.from_network(best, data.mean, data.std)
+            weights.output_scale = np.array([hs, 1.0], np.float32)
+            save_weights(out, weights)
+    radians = {s: (v[0] * hs**2 + v[1]) / 2.0 for s, v in per.items()}
+    return TrainResult(
+        net_type=config.net_type, seed=config.seed,
+        train_error=float(np.mean(per["train"])),
+        validation_error=float(np.mean(per["validation"])), test_error=float(np.mean(per["test"])),
+        per_output=per, errors_radians=radians, best_step=int(st["best_step"]),
+        steps=int(st["steps_run"]), seconds=round(st["elapsed"] + time.perf_counter() - t_start, 3),
+        ms_per_step=round(1000.0 * loop_seconds / steps_here, 3) if steps_here else 0.0,
+        history=[(int(a), float(b)) for a, b in st["history"]], sae=st["sae"], device=str(device),
+    )  # fmt: skip
+
+
+def _normalised(data: Dataset, split: str, device: torch.device) -> torch.Tensor:
+    x = (data.split(split).features - data.mean) / data.std
+    return torch.from_numpy(x.astype(np.float32)).to(device)
+
+
+def _resume(path: Path, config: TrainConfig, data: Dataset) -> dict[str, Any]:
+    ck = _read(path, "checkpoint")
+    if not isinstance(ck, dict) or "config" not in ck or "rng" not in ck:
+        raise WeightsError(f"checkpoint {path}: not a training checkpoint")
+    if ck["config"] != config.identity():
+        diff = sorted(k for k, v in config.identity().items() if ck["config"].get(k) != v)
+        raise WeightsError(f"checkpoint {path}: made with another {diff[0]}; delete it to restart")
+    if ck["data"] != _data_identity(data):
+        raise WeightsError(f"checkpoint {path}: made on another data set (split sizes differ)")
+    return ck
+
+
+def _sae_error(net: FNN, dec: nn.Linear, layer: int, x: torch.Tensor, rows: int = 20000) -> float:
+    """Reconstruction MSE of hidden layer ``layer``'s auto-encoder on (up to) ``rows`` inputs."""
+    with torch.no_grad():
+        was = net.training
+        net.eval()
+        h = net.hidden(x[:rows], layer)
+        err = float(nn.functional.mse_loss(dec(net.act(net.layers[layer](h))), h))
+        net.train(was)
+    return err
+
+
+__all__ = [
+    "FNN", "LAYERS", "KEEP_PROB", "NET_TYPES", "OUTPUT_SCALE", "Policy", "TrainConfig",
+    "TrainResult", "Weights", "WeightsError", "init_weights", "learning_rate", "load_weights",
+    "parse_net_type", "save_weights", "targets", "train", "wrap",
+]  # fmt: skip

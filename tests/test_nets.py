@@ -1,0 +1,271 @@
+"""The network of Fig. 4 and its training (paper §4.2.2-4.2.3): shapes, init, Eq. 3, SAE,
+determinism, kill-and-resume, weights files."""
+
+from __future__ import annotations
+
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import torch
+
+from swarmcore.dataset import Dataset, Samples, normalisation, save_dataset
+from swarmcore.nets import (
+    FNN,
+    KEEP_PROB,
+    LAYERS,
+    TrainConfig,
+    Weights,
+    WeightsError,
+    learning_rate,
+    load_weights,
+    save_weights,
+    targets,
+    train,
+    wrap,
+)
+
+
+def _toy_samples(n: int, seed: int) -> Samples:
+    """A learnable target: heading and state are smooth functions of a few features."""
+    g = np.random.default_rng(seed)
+    x = g.normal(size=(n, 30)) * np.linspace(0.5, 20.0, 30) + np.linspace(-5.0, 5.0, 30)
+    heading = wrap(np.pi * np.tanh(0.08 * x[:, 3] + 0.1 * x[:, 0]))
+    state = np.clip(np.rint(x[:, 5] / 10.0), -1, 1)
+    z16 = np.zeros(n, np.int16)
+    return Samples(
+        features=x.astype(np.float32), heading=heading.astype(np.float32),
+        state=state.astype(np.int8), map=np.zeros(n, np.int32), run=np.zeros(n, np.int32),
+        iteration=z16 + 1, robot=z16,
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def toy() -> Dataset:
+    tr, va, te = _toy_samples(6000, 1), _toy_samples(2000, 2), _toy_samples(2000, 3)
+    mean, std = normalisation(tr.features)
+    return Dataset(train=tr, validation=va, test=te, mean=mean, std=std, info={})
+
+
+def _same(a: Weights, b: Weights) -> bool:
+    return all(
+        np.array_equal(wa, wb) and np.array_equal(ba, bb)
+        for (wa, ba), (wb, bb) in zip(a.layers, b.layers, strict=True)
+    )
+
+
+def test_network_shapes_and_types():
+    for act in ("relu", "selu"):
+        net = FNN(act)
+        shapes = [tuple(lin.weight.shape) for lin in net.layers]
+        assert shapes == [(128, 30), (256, 128), (256, 256), (128, 256), (2, 128)]
+        assert net(torch.zeros(7, 30)).shape == (7, 2)
+        assert net.dropout.keep == KEEP_PROB[act]
+    assert isinstance(FNN("selu").act, torch.nn.SELU) and isinstance(FNN("relu").act, torch.nn.ReLU)
+    assert KEEP_PROB == {"relu": 0.98, "selu": 0.97}
+    assert LAYERS == (30, 128, 256, 256, 128, 2)
+
+
+def test_initial_weights_have_variance_one_over_fan_in():
+    torch.manual_seed(0)
+    nets = [FNN("relu") for _ in range(8)]
+    for k, fan_in in enumerate(LAYERS[:-1]):
+        w = torch.cat([n.layers[k].weight.detach().flatten() for n in nets]).double()
+        m = w.numel()
+        # the sample variance of m normal values has relative standard error sqrt(2 / m)
+        assert abs(float(w.var()) * fan_in - 1.0) < 5 * math.sqrt(2.0 / m)
+        assert abs(float(w.mean())) < 5 / math.sqrt(fan_in * m)
+        assert all(float(n.layers[k].bias.detach().abs().max()) == 0.0 for n in nets)
+
+
+def test_dropout_keeps_the_requested_share():
+    net = FNN("selu")
+    net.dropout.rng = np.random.default_rng(0)
+    x = torch.ones(400, 1000)
+    y = net.dropout(x)
+    assert abs(float((y > 0).float().mean()) - 0.97) < 0.002
+    assert float(y.max()) == pytest.approx(1 / 0.97)
+    net.eval()
+    assert torch.equal(net.dropout(x), x)
+
+
+def test_learning_rate_follows_eq_3():
+    assert learning_rate(0) == pytest.approx(3e-3)
+    assert learning_rate(100_000) == pytest.approx(1e-6 + (3e-3 - 1e-6) / math.e)
+    assert learning_rate(300_000) == pytest.approx(1e-6 + (3e-3 - 1e-6) * math.exp(-3))
+    assert learning_rate(10**7) == pytest.approx(1e-6)
+    assert learning_rate(50, lr_max=1.0, lr_min=0.0, decay=50) == pytest.approx(1 / math.e)
+
+
+def test_short_training_lowers_validation_mse(toy):
+    untrained = train(toy, TrainConfig(max_steps=1, eval_every=1))
+    trained = train(toy, TrainConfig(max_steps=150, eval_every=50))
+    assert trained.validation_error < 0.5 * untrained.validation_error
+    # better than the best constant, too: the targets' variance
+    assert trained.validation_error < 0.5 * float(targets(toy.validation).var(axis=0).mean())
+    assert trained.best_step in (50, 100, 150)
+    assert [s for s, _ in trained.history] == [50, 100, 150]
+    assert trained.validation_error == pytest.approx(min(e for _, e in trained.history))
+    assert trained.test_error < 0.5 * untrained.test_error
+    assert set(trained.per_output) == {"train", "validation", "test"}
+
+
+def test_sae_pretraining_lowers_reconstruction_error(toy):
+    res = train(toy, TrainConfig(net_type="SeLU_SAE", max_steps=10, eval_every=10, sae_steps=100))
+    assert [e["layer"] for e in res.sae] == [0, 1, 2, 3]
+    for e in res.sae:
+        assert e["after"] < 0.5 * e["before"], e
+    assert res.steps == 4 * 100 + 10
+
+
+def test_training_is_deterministic(toy, tmp_path):
+    cfg = TrainConfig(net_type="ReLU_NoSAE", seed=5, max_steps=60, eval_every=20)
+    a = train(toy, cfg, out=tmp_path / "a.pt")
+    b = train(toy, cfg, out=tmp_path / "b.pt")
+    c = train(toy, TrainConfig(seed=6, max_steps=60, eval_every=20), out=tmp_path / "c.pt")
+    wa, wb, wc = (load_weights(tmp_path / f"{k}.pt") for k in "abc")
+    assert _same(wa, wb) and a.history == b.history
+    assert not _same(wa, wc) and a.history != c.history
+
+
+class _Kill(Exception):
+    pass
+
+
+@pytest.mark.parametrize(
+    ("net_type", "kill_phase", "kill_step"),
+    [("ReLU_NoSAE", "supervised", 47), ("SeLU_SAE", "sae2", 13), ("SeLU_SAE", "supervised", 30)],
+)
+def test_kill_and_resume_gives_identical_weights(toy, tmp_path, net_type, kill_phase, kill_step):
+    cfg = TrainConfig(net_type=net_type, seed=2, max_steps=60, eval_every=20, sae_steps=20)
+    ref = train(toy, cfg, out=tmp_path / "ref.pt")
+
+    def kill(phase: str, step: int) -> None:
+        if phase == kill_phase and step == kill_step:
+            raise _Kill
+
+    ck = tmp_path / "ck.pt"
+    with pytest.raises(_Kill):
+        train(toy, cfg, out=tmp_path / "res.pt", checkpoint=ck, callback=kill)
+    assert ck.exists() and not (tmp_path / "res.pt").exists()
+    res = train(toy, cfg, out=tmp_path / "res.pt", checkpoint=ck)
+    assert _same(load_weights(tmp_path / "ref.pt"), load_weights(tmp_path / "res.pt"))
+    assert res.history == ref.history and res.sae == ref.sae
+    assert res.validation_error == ref.validation_error and res.steps == ref.steps
+
+
+def test_sigkilled_training_resumes_from_its_checkpoint(toy, tmp_path):
+    """A real kill -9 at an arbitrary moment after the first checkpoint, then a resume.
+
+    The killed run sleeps 20 ms per step (which changes nothing in its results) so that the
+    kill lands mid-run even on a loaded machine."""
+    data = save_dataset(toy, tmp_path / "toy.npz", compress=False)
+    cfg = dict(seed=4, max_steps=150, eval_every=10)
+    ck, out = tmp_path / "ck.pt", tmp_path / "killed.pt"
+    code = (
+        "from swarmcore.dataset import load_dataset\n"
+        "from swarmcore.nets import TrainConfig, train\n"
+        "import time\n"
+        f"train(load_dataset({str(data)!r}), TrainConfig(**{cfg!r}), out={str(out)!r}, "
+        f"checkpoint={str(ck)!r}, callback=lambda phase, step: time.sleep(0.02))\n"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], env={**os.environ, "OMP_NUM_THREADS": "1"}
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while not ck.exists() and time.monotonic() < deadline and proc.poll() is None:
+            time.sleep(0.05)
+        time.sleep(0.5)  # ~20 steps later: between two checkpoints, with luck mid-write
+        proc.send_signal(signal.SIGKILL)
+    finally:
+        proc.wait()
+    assert ck.exists() and not out.exists(), "the run ended before it could be killed"
+    train(toy, TrainConfig(**cfg), out=out, checkpoint=ck)
+    train(toy, TrainConfig(**cfg), out=tmp_path / "ref.pt")
+    assert _same(load_weights(out), load_weights(tmp_path / "ref.pt"))
+
+
+def test_a_checkpoint_of_another_config_is_refused(toy, tmp_path):
+    ck = tmp_path / "ck.pt"
+    train(toy, TrainConfig(max_steps=20, eval_every=10), checkpoint=ck)
+    with pytest.raises(WeightsError, match="another seed"):
+        train(toy, TrainConfig(seed=9, max_steps=20, eval_every=10), checkpoint=ck)
+
+
+def test_weights_round_trip_without_pickle(toy, tmp_path):
+    net = FNN("selu").eval()
+    w = Weights.from_network(net, toy.mean, toy.std)
+    path = save_weights(tmp_path / "w.pt", w)
+    raw = torch.load(path, weights_only=True)  # plain tensors only
+    assert all(isinstance(v, torch.Tensor) for v in raw.values())
+    back = load_weights(path)
+    assert back.activation == "selu" and _same(w, back)
+    assert np.array_equal(back.mean, toy.mean) and np.array_equal(back.std, toy.std)
+    x = torch.randn(5, 30)
+    assert torch.equal(back.network()(x), net(x))
+
+
+def test_bad_weights_files_give_one_clear_line(tmp_path):
+    good = save_weights(
+        tmp_path / "good.pt", Weights.from_network(FNN(), np.zeros(30), np.ones(30))
+    )
+    cases = {}
+    cases["missing.pt"] = "no such file"
+    trunc = tmp_path / "truncated.pt"
+    trunc.write_bytes(good.read_bytes()[:2000])
+    cases["truncated.pt"] = "not a readable torch file"
+    (tmp_path / "text.pt").write_text("hello\n")
+    cases["text.pt"] = "not a readable torch file"
+    tensors = torch.load(good, weights_only=True)
+    shape = dict(tensors)
+    shape["layers.2.weight"] = torch.zeros(128, 256)
+    torch.save(shape, tmp_path / "shape.pt")
+    cases["shape.pt"] = r"'layers.2.weight' has shape \[128, 256\].*needs \[256, 256\]"
+    gone = {k: v for k, v in tensors.items() if k != "input_std"}
+    torch.save(gone, tmp_path / "gone.pt")
+    cases["gone.pt"] = "'input_std' is missing"
+    torch.save([1, 2], tmp_path / "list.pt")
+    cases["list.pt"] = "not a dict"
+    nan = dict(tensors)
+    nan["layers.0.bias"] = torch.full((128,), float("nan"))
+    torch.save(nan, tmp_path / "nan.pt")
+    cases["nan.pt"] = "NaN"
+    for name, pattern in cases.items():
+        path = tmp_path / name
+        with pytest.raises(WeightsError) as info:
+            load_weights(path)
+        msg = str(info.value)
+        assert "\n" not in msg and str(path) in msg, msg
+        assert re.search(pattern, msg), msg
+
+
+def test_head_vector_is_the_output_layer():
+    w = Weights.from_network(FNN(), np.zeros(30), np.ones(30))
+    v = w.head()
+    assert v.shape == (258,)
+    assert np.array_equal(v[:256].reshape(2, 128), w.layers[-1][0])
+    moved = w.with_head(v + 1.0)
+    assert np.allclose(moved.head(), v + 1.0) and np.array_equal(w.head(), v)
+    assert _same(Weights(w.activation, w.layers[:-1] + [moved.layers[-1]], w.mean, w.std), moved)
+    with pytest.raises(ValueError, match="258"):
+        w.with_head(np.zeros(10))
+
+
+def test_wrapped_heading_error_is_the_angular_difference():
+    from swarmcore.nets import _difference
+
+    pred = torch.tensor([[0.99, 0.2], [-0.5, 0.0]])
+    y = torch.tensor([[-0.99, 0.0], [0.5, 1.0]])  # headings / pi: 0.99 pi vs -0.99 pi
+    plain = _difference(pred, y, None)
+    wrapped = _difference(pred, y, 2.0)
+    assert torch.allclose(plain, torch.tensor([[1.98, 0.2], [-1.0, -1.0]]))
+    assert torch.allclose(wrapped, torch.tensor([[-0.02, 0.2], [-1.0, -1.0]]), atol=1e-6)
+    with pytest.raises(ValueError, match="heading_error"):
+        TrainConfig(heading_error="circular")
