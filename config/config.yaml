@@ -8,7 +8,7 @@ seed: 0
 # Strategies in the sweeps, by swarmcore id (swarmcore.strategies.REGISTRY); each adds its
 # column to Tables 4-6 and its curve to the figures. The paper's: rpso, arpso, iges, tfs, pfsms,
 # rns, rnse (rns and rnse need the train and evolve stages).
-strategies: [pfsms]
+strategies: [pfsms, rpso, arpso, iges, tfs]
 # Per-strategy parameter overrides, e.g. {pfsms: {p_ini: 0.9997}}; the strategy's defaults otherwise.
 strategy_params: {}
 # Episodes per sweep cell: maps x runs_per_map (paper §4.3.2: 40 maps x 25 runs).

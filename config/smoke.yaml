@@ -2,6 +2,8 @@
 # Smoke scale: every rule that exists at toy scale, `all` in well under 3 minutes on 2 cores
 # (the tests run it). Only the keys that differ from config.yaml.
 
+# The target strategy alone: every rule runs; the other strategies go through the same rules.
+strategies: [pfsms]
 # 4 maps x 5 runs = 20 episodes per cell.
 maps: 4
 runs_per_map: 5

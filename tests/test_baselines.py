@@ -106,8 +106,7 @@ class _Case:
         f[F_NB] = sum(
             1
             for j in range(self.n)
-            if j != i
-            and math.hypot(self.x[0, j] - self.x[0, i], self.y[0, j] - self.y[0, i]) <= 20
+            if j != i and math.hypot(self.x[0, j] - self.x[0, i], self.y[0, j] - self.y[0, i]) <= 20
         )
         f[F_NBEST_X] = self.x[0, best] - self.x[0, i]
         f[F_NBEST_Y] = self.y[0, best] - self.y[0, i]
@@ -468,9 +467,7 @@ def test_tfs_follower_slots_hand_worked():
 
 def test_tfs_reflects_the_heading_before_the_wall():
     assert _ang_close(tfs_mod.reflect_heading(998.0, 500.0, 0.0, 5.0, 1000.0), math.pi)
-    assert _ang_close(
-        tfs_mod.reflect_heading(2.0, 2.0, -3 * math.pi / 4, 5.0, 1000.0), math.pi / 4
-    )
+    assert _ang_close(tfs_mod.reflect_heading(2.0, 2.0, -3 * math.pi / 4, 5.0, 1000.0), math.pi / 4)
     assert _ang_close(tfs_mod.reflect_heading(500.0, 500.0, 1.0, 5.0, 1000.0), 1.0)
 
 
@@ -698,8 +695,9 @@ def _tfs_twin(feat, x, y, fit, seen, tx, ty, key, it, head, left, busy, *, side=
             sy = min(max(py - back * math.sin(h) + lat * math.cos(h), 0.0), size)
             d = math.hypot(sx - x[m], sy - y[m])
             out_s[m] = st
-            out_h[m], out_v[m] = (h, 0.0) if d < 1e-12 else (
-                math.atan2(sy - y[m], sx - x[m]), min(speed, d))
+            out_h[m], out_v[m] = (
+                (h, 0.0) if d < 1e-12 else (math.atan2(sy - y[m], sx - x[m]), min(speed, d))
+            )
     return out_h, out_s, out_v
 
 

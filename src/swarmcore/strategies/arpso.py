@@ -34,8 +34,14 @@ if TYPE_CHECKING:
 #: w_ini, c1, c2, alpha, beta, c3: the paper's §5.1 values; random_scale, per_axis: our
 #: choices, as for RPSO (see :mod:`swarmcore.strategies.pso`).
 DEFAULTS: dict[str, Any] = {
-    "w_ini": 1.0, "c1": 0.6, "c2": 0.4, "alpha": 0.3, "beta": 0.7, "c3": 0.1,
-    "random_scale": 5.0, "per_axis": True,
+    "w_ini": 1.0,
+    "c1": 0.6,
+    "c2": 0.4,
+    "alpha": 0.3,
+    "beta": 0.7,
+    "c3": 0.1,
+    "random_scale": 5.0,
+    "per_axis": True,
 }
 
 

@@ -194,8 +194,20 @@ class IGES(Strategy):
         p = self.params
         wd = step.world
         decide_all(
-            step.feat, step.x, step.y, step.fit, step.keys, step.active, step.it,
-            float(p["size"]), float(p["inertia"]), float(p["noise"]),
-            wd.sense_radius, wd.target_radius, wd.speed,
-            step.heading, step.next_state, step.speed,
+            step.feat,
+            step.x,
+            step.y,
+            step.fit,
+            step.keys,
+            step.active,
+            step.it,
+            float(p["size"]),
+            float(p["inertia"]),
+            float(p["noise"]),
+            wd.sense_radius,
+            wd.target_radius,
+            wd.speed,
+            step.heading,
+            step.next_state,
+            step.speed,
         )

@@ -32,7 +32,12 @@ if TYPE_CHECKING:
 #: w, c1, c2, c3: the paper's §5.1 values; random_scale, per_axis: our choices (see
 #: :mod:`swarmcore.strategies.pso`).
 DEFAULTS: dict[str, Any] = {
-    "w": 3.0, "c1": 1.0, "c2": 2.0, "c3": 0.1, "random_scale": 5.0, "per_axis": True,
+    "w": 3.0,
+    "c1": 1.0,
+    "c2": 2.0,
+    "c3": 0.1,
+    "random_scale": 5.0,
+    "per_axis": True,
 }
 
 _NO_MEMORY = pso.dummy_memory(1, 1)  # RPSO's inertia is fixed: no A-RPSO memory to pass

@@ -99,7 +99,11 @@ if TYPE_CHECKING:
     from ..engine import Step
 
 DEFAULTS: dict[str, Any] = {
-    "side": 10.0, "diffusion_iters": 30, "rediffusion_iters": 30, "jitter": 0.2, "inertia": 0.3,
+    "side": 10.0,
+    "diffusion_iters": 30,
+    "rediffusion_iters": 30,
+    "jitter": 0.2,
+    "inertia": 0.3,
 }
 
 SLOT_JITTER = 8
@@ -209,8 +213,12 @@ def decide_all(
                     fl = feat[e, lo]
                     base = robot_stream(keys[e], it, lo)
                     head[e, lo] = least_crowded_heading(
-                        fl[F_UP], fl[F_DOWN], fl[F_LEFT], fl[F_RIGHT],
-                        uniform_at(base, SLOT_REDIFFUSE), uniform_at(base, SLOT_REDIFFUSE + 1),
+                        fl[F_UP],
+                        fl[F_DOWN],
+                        fl[F_LEFT],
+                        fl[F_RIGHT],
+                        uniform_at(base, SLOT_REDIFFUSE),
+                        uniform_at(base, SLOT_REDIFFUSE + 1),
                     )
                     left[e, lo] = rediffusion_iters
             h = head[e, lo]
