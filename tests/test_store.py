@@ -298,8 +298,10 @@ def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
     assert all(c["maps"] * c["runs_per_map"] == 1000 for c in cells)
     assert cfg["sweeps"]["population"] == list(range(25, 201, 25))
     assert cfg["sweeps"]["targets"] == cfg["sweeps"]["collect"] == [1, 5, 10, 15, 20, 30, 40, 50]
-    # 8 populations x 2 environments + 8 target counts + 8 collection times - 2 shared cells
-    assert len(cells) == 8 * 4 - 2
+    # per strategy: 8 populations x 2 environments + 8 target counts + 8 collection times
+    # - 2 shared cells
+    assert len(cells) == len(cfg["strategies"]) * (8 * 4 - 2)
+    assert {c["strategy"] for c in cells} == set(cfg["strategies"])
     assert load_config("paper.yaml") == cfg  # the paper's scale is the default for these stages
 
 
