@@ -48,7 +48,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numba as nb
-import numpy as np
 
 from ..rng import robot_stream, uniform_at
 from ..sensing import (
@@ -186,9 +185,6 @@ class IGES(Strategy):
     name: ClassVar[str] = "iges"
     defaults: ClassVar[dict[str, Any]] = dict(DEFAULTS)
     initial_state: ClassVar[int] = SEARCH
-
-    def init_memory(self, n_ep: int, n_rob: int) -> dict[str, np.ndarray]:
-        return {}
 
     def decide(self, step: Step) -> None:
         p = self.params

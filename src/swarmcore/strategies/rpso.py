@@ -21,8 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
-import numpy as np
-
 from . import Strategy, pso
 from .common import SEARCH
 
@@ -50,9 +48,6 @@ class RPSO(Strategy):
     name: ClassVar[str] = "rpso"
     defaults: ClassVar[dict[str, Any]] = dict(DEFAULTS)
     initial_state: ClassVar[int] = SEARCH
-
-    def init_memory(self, n_ep: int, n_rob: int) -> dict[str, np.ndarray]:
-        return {}
 
     def decide(self, step: Step) -> None:
         p = self.params
