@@ -33,3 +33,41 @@ sweeps:
   targets: [1, 5, 10, 15, 20, 30, 40, 50]
   # Table 6, Figs. 13-15.
   collect: [1, 5, 10, 15, 20, 30, 40, 50]
+
+# --- Stage 1 (paper §4.2): the behaviour data set, the trainings, Table 3, RNS ---
+dataset:
+  # Maps of their own: no network is scored on a map it learned from (the sweeps use seed 0).
+  seed: 1
+  samples: 1500000
+  share: 0.5
+  balance: subsample
+  per_episode: 100
+train:
+  types: [ReLU_NoSAE, ReLU_SAE, SeLU_NoSAE, SeLU_SAE]
+  # Networks per type (the paper's 10 at paper scale).
+  networks: 2
+  threads: 1
+  # swarmcore.nets.TrainConfig fields; the paper runs up to 1e6 steps (config/paper.yaml).
+  config:
+    max_steps: 30000
+    eval_every: 1000
+    sae_steps: 2000
+# Episodes per network for Table 3 and the choice of RNS (the paper: 3000).
+table3:
+  maps: 40
+  runs_per_map: 25
+# RNS is the best network of this type by simulated mI (§4.2.4).
+select: ReLU_NoSAE
+
+# --- Stage 2 (paper §4.3): RNS's last layer evolved into RNSE, Fig. 5 ---
+evolve:
+  optimisers: [gfwa, sep-cma]
+  generations: 20
+  sparks: 11
+  amplitude: 0.003
+  sigma: 0.2
+  seed: 0
+  # Fitness episodes, fixed through the run (the paper's 40 x 25 at paper scale).
+  fitness: {seed: 2, maps: 10, runs_per_map: 5}
+  # The incumbent re-measured on the sweeps' maps (fresh to the optimiser) at 5 generations.
+  remeasure: {maps: 20, runs_per_map: 10, points: 5}

@@ -2,8 +2,11 @@
 # Smoke scale: every rule that exists at toy scale, `all` in well under 3 minutes on 2 cores
 # (the tests run it). Only the keys that differ from config.yaml.
 
-# The target strategy alone: every rule runs; the other strategies go through the same rules.
-strategies: [pfsms]
+# The target strategy and the evolved network: every rule runs (RNS is trained, chosen and
+# evolved all the same); the other strategies go through the same rules as these two.
+strategies: [pfsms, rnse]
+# Toy networks wander: a short cap keeps their cells cheap (censored episodes are counted).
+max_iters: 300
 # 4 maps x 5 runs = 20 episodes per cell.
 maps: 4
 runs_per_map: 5
@@ -15,3 +18,15 @@ sweeps:
   population: [50, 100]
   targets: [1, 10]
   collect: [1, 10]
+# Stage 1 and 2 at toy scale: 20 k samples, one short training per type, 2 generations
+# (nested keys merge into config.yaml's).
+dataset: {samples: 20000}
+train:
+  networks: 1
+  config: {max_steps: 300, eval_every: 100, sae_steps: 50}
+table3: {maps: 4, runs_per_map: 5}
+evolve:
+  optimisers: [gfwa]
+  generations: 2
+  fitness: {maps: 2, runs_per_map: 2}
+  remeasure: {maps: 2, runs_per_map: 2, points: 2}

@@ -56,3 +56,23 @@ def test_render_writes_a_png(tmp_path, capsys):
     out = tmp_path / "fig2.png"
     assert main(["render", "--obstacles", "100", "--out", str(out)]) == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_render_gif_animates_one_episode_to_its_end(tmp_path, capsys):
+    from PIL import Image
+
+    out = tmp_path / "episode.gif"
+    args = ["render", "--gif", "--robots", "30", "--targets", "2", "--every", "10"]
+    assert main([*args, "--out", str(out)]) == 0
+    info = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    with Image.open(out) as im:
+        frames = im.n_frames
+    # one frame per 10 iterations, and the last iteration's
+    its = info["iterations"]
+    assert frames == len(range(0, its, 10)) + (1 if (its - 1) % 10 else 0)
+    # the same episode as `simulate` gives for run 0 of map 0
+    assert main(["simulate", "--strategy", "pfsms", "--robots", "30", "--targets", "2",
+                 "--maps", "1", "--runs-per-map", "1", "--workers", "1"]) == 0  # fmt: skip
+    assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["mI"] == its
+    assert main([*args, "--out", str(tmp_path / "x.png")]) == 2
+    assert "as .gif" in capsys.readouterr().err

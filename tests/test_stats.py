@@ -9,6 +9,7 @@ import pytest
 from scipy import stats as st
 
 from swarmcore import stats
+from swarmcore.world import ParameterError
 
 # --------------------------------------------------------------------------- ranksum
 
@@ -224,3 +225,21 @@ def test_summarize():
 def test_summarize_rejects_bad_input(values, match):
     with pytest.raises(ValueError, match=match):
         stats.summarize(values)
+
+
+def test_travel_time_bound_matches_monte_carlo_and_its_coverage_term():
+    g = np.random.default_rng(11)
+    for m in (1, 10, 50):
+        t = g.uniform(0.0, 1000.0, size=(200_000, m, 2))
+        d = np.sqrt(((t - 500.0) ** 2).sum(axis=2)).max(axis=1)
+        mc = np.maximum(d - 20.0, 0.0).mean() / 5.0
+        # with 1000 robots the coverage term (~4.5) is below travel, and collection takes 1
+        bound = stats.travel_time_bound(1000, m, 10)
+        assert bound - 1.0 == pytest.approx(mc, rel=3e-3), m
+    # few robots: covering the map dominates, M / (M + 1) * A / (2 r_s v N), plus ceil(10 / 25)
+    assert stats.travel_time_bound(25, 10, 10) == pytest.approx(10 / 11 * 1e6 / (40 * 5 * 25) + 1)
+    # more robots never raise the bound, more targets never lower it
+    assert stats.travel_time_bound(200, 10, 10) <= stats.travel_time_bound(50, 10, 10)
+    assert stats.travel_time_bound(50, 20, 10) >= stats.travel_time_bound(50, 10, 10)
+    with pytest.raises(ParameterError, match="targets must be"):
+        stats.travel_time_bound(50, 0, 10)

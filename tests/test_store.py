@@ -8,11 +8,12 @@ import shutil
 import textwrap
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
 
-from swarmcore import experiments, store
+from swarmcore import experiments, stats, store
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -279,14 +280,25 @@ def test_provenance_record_has_every_field_and_tolerates_no_git(tmp_path):
 
 
 def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
-    p = experiments.plan(load_config("smoke.yaml"), repo=REPO)
-    # population 2 + obstacles 2 + targets 2 + collect 2, the (50, 10, 10) world thrice
-    assert len(p.store.keys("cell")) == 6
-    assert set(p.tables) == {"table4", "table5", "table6", "fig9", "fig12", "fig15"}
-    assert "table3" in p.pending and "table4" not in p.pending
+    cfg = load_config("smoke.yaml")
+    p = experiments.plan(cfg, repo=REPO)
+    # population 2 + obstacles 2 + targets 2 + collect 2, the (50, 10, 10) world thrice, per
+    # strategy; plus one Table-3 evaluation per network
+    networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
+    assert len(p.store.keys("cell")) == 6 * len(cfg["strategies"]) + networks
+    assert len(p.store.keys("train")) == networks
+    tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15"}
+    tables |= {f"wilcoxon_{s}" for s in experiments.SWEEPS}  # RNS and RNSE are in the sweeps
+    assert set(p.tables) == tables
+    assert "results/tables/wilcoxon_population.csv" in p.files("table4")
+    assert not p.pending and "results/tables/table3.csv" in p.files("all")
+    assert p.files("report") == ["results/report/index.html"]
+    assert "results/tables/table4.md" in p.files("table4")
     assert all(f.startswith("results/") for f in p.files("all"))
-    with pytest.raises(experiments.PendingStageError, match="not exist yet"):
-        p.files("fig5")
+    # the report reads every published table and figure
+    report = p.report.inputs
+    assert {o.artefact.key for o in report["tables"]} == {a.key for a in p.tables.values()}
+    assert {o.artefact.key for o in report["figures"]} == {a.key for a in p.figures.values()}
     again = experiments.plan(load_config("smoke.yaml"), repo=REPO)
     assert [a.key for a in again.store] == [a.key for a in p.store]
 
@@ -299,10 +311,18 @@ def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
     assert cfg["sweeps"]["population"] == list(range(25, 201, 25))
     assert cfg["sweeps"]["targets"] == cfg["sweeps"]["collect"] == [1, 5, 10, 15, 20, 30, 40, 50]
     # per strategy: 8 populations x 2 environments + 8 target counts + 8 collection times
-    # - 2 shared cells
-    assert len(cells) == len(cfg["strategies"]) * (8 * 4 - 2)
-    assert {c["strategy"] for c in cells} == set(cfg["strategies"])
-    assert load_config("paper.yaml") == cfg  # the paper's scale is the default for these stages
+    # - 2 shared cells; and one evaluation (strategy mlp) per trained network
+    sweep_cells = [c for c in cells if c["strategy"] != "mlp"]
+    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2)
+    assert {c["strategy"] for c in sweep_cells} == set(cfg["strategies"])
+    networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
+    assert len(cells) - len(sweep_cells) == networks >= 2 * 4  # DESIGN.md §6: at least 2 a type
+    paper = load_config("paper.yaml")
+    assert paper["train"]["networks"] == 10 and paper["train"]["config"]["max_steps"] == 10**6
+    assert paper["table3"]["maps"] * paper["table3"]["runs_per_map"] == 3000
+    assert {k: v for k, v in paper.items() if k not in ("train", "table3", "evolve")} == {
+        k: v for k, v in cfg.items() if k not in ("train", "table3", "evolve")
+    }  # the sweeps' scale is the paper's by default
 
 
 def test_plan_changes_only_what_a_key_reaches():
@@ -333,9 +353,45 @@ def test_plan_rejects_unknown_strategies_and_parameters():
         experiments.plan(dict(cfg, strategy_params={"rpso": {"w": 1.0}}), repo=REPO)
 
 
-def test_learned_strategies_wait_for_their_stage():
-    p = experiments.plan(dict(load_config("smoke.yaml"), strategies=["pfsms", "rns"]), repo=REPO)
-    assert p.cell_pending and all("train stage" in m for m in p.cell_pending.values())
+def test_learned_strategies_read_the_networks_of_their_stage():
+    cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse"])
+    p = experiments.plan(cfg, repo=REPO)
+    cells = [p.store.get("cell", k) for k in p.store.keys("cell")]
+    (rns_select,) = [p.store.get("select", k) for k in p.store.keys("select")]
+    evolves = [p.store.get("evolve", k) for k in p.store.keys("evolve")]
+    gfwa = next(a for a in evolves if a.params["optimiser"] == cfg["evolve"]["optimisers"][0])
+    for c in cells:
+        weights = c.inputs.get("weights")
+        if c.params["strategy"] == "rns":
+            assert weights is rns_select
+        elif c.params["strategy"] == "rnse":
+            assert weights is gfwa
+        elif c.params["strategy"] == "mlp":  # Table 3: one cell per trained network
+            assert weights.rule == "train"
+        else:
+            assert weights is None
+    # RNS is chosen among the ReLU_NoSAE networks only, by their simulations
+    assert {a.params["net_type"] for a in rns_select.inputs["weights"]} == {"ReLU_NoSAE"}
+    assert all(c.params["strategy"] == "mlp" for c in rns_select.inputs["cells"])
+
+
+def test_learning_config_errors_name_the_key():
+    cfg = load_config("smoke.yaml")
+    with pytest.raises(experiments.ConfigError, match="dataset.seed"):
+        experiments.plan(dict(cfg, dataset={**cfg["dataset"], "seed": cfg["seed"]}), repo=REPO)
+    bad_fit = {**cfg["evolve"], "fitness": {**cfg["evolve"]["fitness"], "seed": cfg["seed"]}}
+    with pytest.raises(experiments.ConfigError, match="evolve.fitness.seed"):
+        experiments.plan(dict(cfg, evolve=bad_fit), repo=REPO)
+    bad_train = {**cfg["train"], "config": {"max_stepz": 5}}
+    with pytest.raises(experiments.ConfigError, match="train.config: .*'max_stepz'"):
+        experiments.plan(dict(cfg, train=bad_train), repo=REPO)
+    with pytest.raises(experiments.ConfigError, match="select: 'SeLU_SAE'"):
+        experiments.plan(
+            dict(cfg, train={**cfg["train"], "types": ["ReLU_NoSAE"]}, select="SeLU_SAE"),
+            repo=REPO,
+        )
+    with pytest.raises(experiments.ConfigError, match="'rnse' takes no parameters"):
+        experiments.plan(dict(cfg, strategy_params={"rnse": {"chunk": 8}}), repo=REPO)
 
 
 # -- tables -----------------------------------------------------------------------------------
@@ -375,6 +431,38 @@ def test_slopes_reproduce_the_papers_figures_12_and_15(tmp_path):
         )
         assert len(out) == 7
         assert (out["slope"] - out["paper_slope"]).abs().max() <= 0.006
+        # the least-squares slope sits inside its own 95% interval, which is not degenerate
+        assert (out["lstsq_ci_low"] < out["slope_lstsq"]).all()
+        assert (out["slope_lstsq"] < out["lstsq_ci_high"]).all()
+
+
+def test_wilcoxon_tests_rns_and_rnse_against_every_other_strategy_once(tmp_path):
+    g = np.random.default_rng(3)
+    means = {"pfsms": 150, "rns": 160, "rnse": 155, "tfs": 210}
+    cells, specs = [], []
+    for s, m in means.items():
+        for targets in (1, 10):
+            its = np.rint(g.normal(m * targets / 10 + 50, 20, size=40)).astype(int)
+            path = tmp_path / f"{s}-{targets}.csv"
+            pd.DataFrame({"map": 0, "run": range(40), "iterations": its, "censored": False}).to_csv(
+                path, index=False
+            )
+            cells.append(path)
+            specs.append({"strategy": s, "world": {"targets": targets}})
+    spec = {"setting": "targets", "world_key": "targets", "cells": specs}
+    df = experiments.wilcoxon_table(spec, cells, tmp_path / "w.csv")
+    pairs = set(zip(df["strategy"], df["other"], strict=True))
+    assert pairs == {("rns", "pfsms"), ("rns", "tfs"), ("rns", "rnse"),
+                     ("rnse", "pfsms"), ("rnse", "tfs")}  # fmt: skip
+    assert len(df) == 2 * len(pairs)
+    row = df[(df.value == 10) & (df.strategy == "rns") & (df.other == "tfs")].iloc[0]
+    a = pd.read_csv(tmp_path / "rns-10.csv")["iterations"]
+    b = pd.read_csv(tmp_path / "tfs-10.csv")["iterations"]
+    ref = stats.ranksum(a, b)
+    assert row["p"] == pytest.approx(ref.pvalue) and row["U"] == ref.statistic
+    assert row["significant"] and row["mI"] == pytest.approx(a.mean())
+    assert np.allclose(df["p_holm"], stats.holm(df["p"].to_numpy()))
+    assert (df["p_holm"] >= df["p"]).all()
 
 
 def test_a_job_refuses_to_run_code_other_than_its_key_names(tmp_path):

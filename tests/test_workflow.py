@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+import yaml
 
 from swarmcore import experiments, store
 
@@ -25,7 +26,24 @@ SNAKEMAKE = Path(sys.executable).with_name("snakemake")
 COPIED = ("Snakefile", "workflow", "config", "profiles", "src")
 CONFIGS = {"default": [], "smoke": ["config/smoke.yaml"], "paper": ["config/paper.yaml"]}
 SMOKE_LIMIT_S = 180
+SMOKE = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
 READY = [t for t in experiments.TARGETS if t not in experiments.PENDING]
+#: The published tables and figures of the ready targets.
+TABLES = sorted({t for r in READY for t in experiments.TARGETS[r][0]})
+FIGURES = sorted({f for r in READY for f in experiments.TARGETS[r][1]})
+
+
+def smoke_plan() -> experiments.Plan:
+    """The plan of config.yaml updated by smoke.yaml (nested keys merged, as Snakemake does)."""
+
+    def merge(base: dict, new: dict) -> dict:
+        for k, v in new.items():
+            both = isinstance(v, dict) and isinstance(base.get(k), dict)
+            base[k] = merge(base[k], v) if both else v
+        return base
+
+    cfg = merge(yaml.safe_load((REPO / "config/config.yaml").read_text()), dict(SMOKE))
+    return experiments.plan(cfg, repo=REPO)
 
 
 def copy_repo(dest: Path) -> Path:
@@ -166,10 +184,9 @@ def test_dry_run_of_every_target(fresh, config):
 def test_all_plans_every_ready_target_and_no_pending_one(fresh):
     counts = job_counts(smk(fresh, "-n", "all"))
     assert counts["all"] == 1
-    assert counts["publish_table"] == len(experiments.TABLES)
-    assert counts["publish_figure"] == len(experiments.SWEEP_FIGURES) + len(
-        experiments.SLOPE_FIGURES
-    ) + len(experiments.WORLD_FIGURES)
+    assert counts["publish_table"] == len(TABLES)
+    assert counts["publish_figure"] == len(FIGURES)
+    assert counts["train"] == 4 * 2 and counts["evolve"] == 2 and counts["dataset"] == 1
 
 
 # -- a real smoke run, and what reruns ----------------------------------------------------------
@@ -178,19 +195,23 @@ def test_all_plans_every_ready_target_and_no_pending_one(fresh):
 def test_smoke_all_runs_in_time_and_publishes_every_ready_target(built):
     assert built["seconds"] <= SMOKE_LIMIT_S, f"smoke all took {built['seconds']:.0f} s"
     repo = built["repo"]
-    for name in experiments.TABLES:
+    for name in TABLES:
         assert (repo / f"results/tables/{name}.csv").is_file()
         assert (repo / f"results/tables/{name}.provenance.json").is_file()
-    for name in (
-        *experiments.SWEEP_FIGURES,
-        *experiments.SLOPE_FIGURES,
-        *experiments.WORLD_FIGURES,
-    ):
+    for f in smoke_plan().files("all"):
+        assert (repo / f).is_file(), f
+    html = (repo / "results/report/index.html").read_text()
+    assert "claims, one by one" in html and "Table 4" in html and "provenance" in html
+    for name in FIGURES:
         for ext in ("png", "pdf", "provenance.json"):
             assert (repo / f"results/figures/{name}.{ext}").is_file(), (name, ext)
     table4 = (repo / "results/tables/table4.csv").read_text().splitlines()
     assert table4[0].startswith("strategy,setting,value,")
-    assert all(",20,0," in row for row in table4[1:])  # 20 episodes, none censored
+    pfsms = [row for row in table4[1:] if row.startswith("pfsms,")]
+    assert len(pfsms) == 2 and all(",20,0," in row for row in pfsms)  # 20 episodes, none censored
+    assert {row.split(",")[0] for row in table4[1:]} == set(SMOKE["strategies"])
+    table3 = (repo / "results/tables/table3.csv").read_text().splitlines()
+    assert len(table3) == 1 + 4 and "paper_mI" in table3[0]
     # every stored artefact has its provenance record beside it
     for folder in (repo / "results/store").glob("*/*"):
         assert (folder / "provenance.json").is_file(), folder
@@ -202,7 +223,7 @@ def test_nothing_to_be_done_after_a_build(built):
 
 def test_deleting_results_rebuilds_identical_tables_and_figures(built):
     tables = [k for k in built["first"] if k.startswith("results/tables/") and k.endswith(".csv")]
-    assert len(tables) == len(experiments.TABLES)
+    assert set(tables) == {f for f in smoke_plan().files("all") if f.endswith(".csv")}
     for k in tables:
         assert built["first"][k] == built["second"][k], k
     figures = [
@@ -217,9 +238,10 @@ def test_changing_the_population_list_reruns_only_population_sweeps(built, tmp_p
     counts = job_counts(
         smk(built["repo"], "-n", "all", configs=["config/smoke.yaml", str(override)])
     )
-    # one new population, with and without obstacles; Table 4 and Fig. 9's table; Figs. 6, 7, 9
+    # one new population, with and without obstacles, per strategy; Table 4 and Fig. 9's table;
+    # Figs. 6, 7, 9
     assert counts == {
-        "cell": 2,
+        "cell": 2 * len(SMOKE["strategies"]),
         "sweep_table": 2,
         "publish_table": 2,
         "sweep_figure": 3,
@@ -238,7 +260,7 @@ def test_an_unrelated_key_reruns_nothing(built, tmp_path):
     override.write_text("sweeps:\n  collect: [1, 10, 30]\n")  # smoke: [1, 10]
     configs = ["config/smoke.yaml", str(override)]
     assert job_counts(smk(repo, "-n", "table4", "fig6", "fig7", configs=configs)) == {}
-    assert job_counts(smk(repo, "-n", "fig13", configs=configs))["cell"] == 1
+    assert job_counts(smk(repo, "-n", "fig13", configs=configs))["cell"] == len(SMOKE["strategies"])
 
 
 def insert_into_function(path: Path, function: str, line: str) -> None:
@@ -278,8 +300,12 @@ def test_editing_the_simulator_reruns_the_simulations_only(built):
         counts = job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"]))
     finally:
         engine.write_text(original)
-    plan_cells = 6  # the smoke config's distinct cells (see test_store)
-    assert counts["cell"] == plan_cells
+    # every simulation: the sweeps' distinct cells, Table 3's evaluations, and the data set
+    # (PFSMS episodes) with everything trained on it
+    networks = 4 * SMOKE["train"]["networks"]
+    assert counts["cell"] == 6 * len(SMOKE["strategies"]) + networks
+    assert counts["dataset"] == 1 and counts["train"] == networks
+    assert counts["evolve"] == len(SMOKE["evolve"]["optimisers"])
     assert counts["sweep_table"] == 4 and counts["slopes"] == 2
     assert "world_figure" not in counts  # Figs. 2 and 8 do not run the engine
     assert job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"])) == {}

@@ -79,7 +79,14 @@ def build_parser() -> argparse.ArgumentParser:
     ren = sub.add_parser("render", help="draw a world like the paper's Fig. 2 / Fig. 8")
     _world_args(ren)
     ren.add_argument("--map", type=_at_least(0, "map"), default=0, help="map index under the seed")
-    ren.add_argument("--out", type=Path, default=Path("world.png"), help="PNG (or PDF) to write")
+    ren.add_argument("--out", type=Path, default=None, help="PNG or PDF (GIF with --gif) to write")
+    ren.add_argument("--gif", action="store_true", help="animate one episode of --strategy instead")
+    ren.add_argument("--strategy", default="pfsms", help="strategy of the animated episode")
+    ren.add_argument("--weights", default=None, help="network weights (strategy mlp)")
+    ren.add_argument("--run", type=_at_least(0, "run"), default=0, help="run index on the map")
+    ren.add_argument(
+        "--every", type=_at_least(1, "every"), default=2, help="draw every k-th iteration"
+    )
 
     ben = sub.add_parser("bench", help="throughput in robot-steps per second, as JSON")
     ben.add_argument(
@@ -121,16 +128,32 @@ def _simulate(a: argparse.Namespace) -> None:
 
 
 def _render(a: argparse.Namespace) -> None:
-    from .render import render_world
+    from .render import render_episode, render_world
+    from .strategies import make, names
     from .world import World
 
     world = World(robots=a.robots, targets=a.targets, collect=a.collect, obstacles=a.obstacles)
-    render_world(world, seed=a.seed, map_index=a.map, out=a.out)
-    print(
-        json.dumps(
-            {"out": str(a.out), "robots": a.robots, "targets": a.targets, "obstacles": a.obstacles}
-        )
-    )
+    if not a.gif:
+        if a.weights is not None or a.strategy != "pfsms":
+            raise UsageError("--strategy and --weights apply to --gif only")
+        out = a.out or Path("world.png")
+        render_world(world, seed=a.seed, map_index=a.map, out=out)
+        info = {"out": str(out), "robots": a.robots, "targets": a.targets, "obstacles": a.obstacles}
+        print(json.dumps(info))
+        return
+    if a.strategy not in names():
+        raise UsageError(f"--strategy {a.strategy!r} is not known (allowed: {', '.join(names())})")
+    if (a.strategy == "mlp") != (a.weights is not None):
+        raise UsageError("--weights is required for strategy mlp, and only for it")
+    out = a.out or Path("episode.gif")
+    if out.suffix.lower() != ".gif":
+        raise UsageError(f"--out {out}: an animation is written as .gif")
+    params = {"weights": a.weights} if a.weights is not None else {}
+    its = render_episode(
+        world, make(a.strategy, **params), out, seed=a.seed, map_index=a.map, run=a.run,
+        every=a.every,
+    )  # fmt: skip
+    print(json.dumps({"out": str(out), "strategy": a.strategy, "iterations": its}))
 
 
 def _bench(a: argparse.Namespace) -> None:

@@ -43,8 +43,8 @@ LABELS = {
     "rns": "RNS",
     "rnse": "RNSE",
 }
-#: Strategies that need a trained network (stages that do not exist yet).
-LEARNED = {"rns": "train", "rnse": "evolve"}
+#: Strategies that run a network, and the stage that makes it.
+LEARNED = {"rns": "select", "rnse": "evolve"}
 
 
 @dataclass(frozen=True)
@@ -95,9 +95,10 @@ class Plan:
     store: store.Store
     tables: dict[str, store.Artefact] = field(default_factory=dict)
     figures: dict[str, store.Artefact] = field(default_factory=dict)
+    markdown: dict[str, store.Artefact] = field(default_factory=dict)
+    report: store.Artefact | None = None
     targets: dict[str, list[str]] = field(default_factory=dict)
     pending: dict[str, str] = field(default_factory=dict)
-    cell_pending: dict[str, str] = field(default_factory=dict)  # cell key -> why it cannot run
 
     @property
     def ready_targets(self) -> list[str]:
@@ -148,18 +149,31 @@ def compile_lock() -> Iterator[None]:
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
-def run_cell(spec: Mapping[str, Any], out: str | os.PathLike, workers: int = 1) -> dict[str, Any]:
+def run_cell(
+    spec: Mapping[str, Any],
+    out: str | os.PathLike,
+    workers: int = 1,
+    weights: str | os.PathLike | None = None,
+) -> dict[str, Any]:
     """Run one sweep cell and write ``map, run, iterations, censored`` per episode to ``out``.
 
     ``spec`` is the cell's parameters as :func:`plan` builds them: ``strategy``,
     ``strategy_params``, ``world`` (robots, targets, collect, obstacles, max_iters), ``maps``,
-    ``runs_per_map``, ``first_map`` and ``seed``. Returns the run's summary.
+    ``runs_per_map``, ``first_map`` and ``seed``. The learned strategies (``rns``, ``rnse``
+    and the networks of Table 3, ``mlp``) are the ``mlp`` strategy on the ``weights`` file.
+    Returns the run's summary.
     """
     from .engine import simulate, warm_up
     from .strategies import make
     from .world import World
 
-    strategy = make(spec["strategy"], **spec["strategy_params"])
+    name = spec["strategy"]
+    if name in LEARNED or name == "mlp":
+        if weights is None:
+            raise ConfigError(f"cell: strategy {name!r} needs a weights file")
+        strategy = make("mlp", weights=weights, **spec["strategy_params"])
+    else:
+        strategy = make(name, **spec["strategy_params"])
     world = World(**spec["world"])
     with compile_lock():
         warm_up(strategy, world)
@@ -268,6 +282,13 @@ def assemble_table(
     return df
 
 
+def _ci(lstsq: Any, v: np.ndarray, m: np.ndarray) -> dict[str, float]:
+    if len(v) < 3:
+        return {"lstsq_ci_low": float("nan"), "lstsq_ci_high": float("nan")}
+    r = lstsq(v, m)
+    return {"lstsq_ci_low": r.ci_low, "lstsq_ci_high": r.ci_high}
+
+
 def slope_table(
     table: str | os.PathLike, paper: str | os.PathLike | None, out: str | os.PathLike
 ) -> pd.DataFrame:
@@ -276,9 +297,12 @@ def slope_table(
     ``slope`` is the paper's definition, (mI at the last setting - mI at the first) / (last -
     first): it reproduces every published slope from Tables 5 and 6 to the printed digits
     (e.g. PFSMS (236.5 - 84.8) / 49 = 3.10). ``slope_lstsq`` is the least-squares slope over
-    all settings, for reference. Columns: strategy, setting, first, last, slope, slope_lstsq,
-    paper_slope, diff, rel (% of the paper's slope).
+    all settings with its 95% confidence interval (``lstsq_ci_low``, ``lstsq_ci_high``; NaN
+    with fewer than three settings). Columns: strategy, setting, first, last, slope,
+    slope_lstsq, lstsq_ci_low, lstsq_ci_high, paper_slope, diff, rel (% of the paper's slope).
     """
+    from .stats import slope as lstsq
+
     df = pd.read_csv(table)
     rows = []
     for s in _order(df["strategy"].unique()):
@@ -295,6 +319,7 @@ def slope_table(
                 "last": int(v[-1]),
                 "slope": (m[-1] - m[0]) / (v[-1] - v[0]),
                 "slope_lstsq": float(np.polyfit(v, m, 1)[0]),
+                **_ci(lstsq, v, m),
             }
         )
     out_df = pd.DataFrame(rows)
@@ -303,9 +328,139 @@ def slope_table(
     out_df = out_df.merge(ref, on="strategy", how="left")
     out_df["diff"] = out_df["slope"] - out_df["paper_slope"]
     out_df["rel"] = 100.0 * out_df["diff"] / out_df["paper_slope"]
-    out_df = out_df.round({"slope": 3, "slope_lstsq": 3, "paper_slope": 3, "diff": 3, "rel": 2})
+    out_df = out_df.round(
+        {"slope": 3, "slope_lstsq": 3, "lstsq_ci_low": 3, "lstsq_ci_high": 3, "paper_slope": 3,
+         "diff": 3, "rel": 2}
+    )  # fmt: skip
     atomic_write(out, lambda p: out_df.to_csv(p, index=False))
     return out_df
+
+
+#: The strategies the paper tests against every other one (§5: two-sided rank-sum tests).
+TESTED = ("rns", "rnse")
+
+
+def wilcoxon_table(
+    spec: Mapping[str, Any], cells: Sequence[str | os.PathLike], out: str | os.PathLike
+) -> pd.DataFrame:
+    """Two-sided Wilcoxon rank-sum tests of RNS and RNSE against every other strategy, per setting.
+
+    ``spec`` is a sweep table's spec (its ``cells`` in the order of ``cells``). The samples are
+    the cells' per-episode iterations (censored episodes at the cap, as in mI). One row per
+    (setting, tested strategy, other strategy): both mI, U, z, the p-value
+    (:func:`swarmcore.stats.ranksum`, MATLAB's ``ranksum``), and Holm's adjusted p-value over
+    every test of the sweep (the family); ``significant`` is p < 0.05, as the paper's 95%
+    level, and ``significant_holm`` the same for the adjusted value.
+    """
+    from .stats import holm, ranksum
+
+    if len(spec["cells"]) != len(cells):
+        raise ValueError(f"{len(spec['cells'])} cell specs but {len(cells)} cell files")
+    samples: dict[tuple[str, int], np.ndarray] = {}
+    for cell, path in zip(spec["cells"], cells, strict=True):
+        value = int(cell["world"][spec["world_key"]])
+        samples[(cell["strategy"], value)] = pd.read_csv(path)["iterations"].to_numpy(float)
+    strategies = _order(sorted({s for s, _ in samples}))
+    values = sorted({v for _, v in samples})
+    rows = []
+    for v in values:
+        for a in (t for t in TESTED if t in strategies):
+            for b in (t for t in strategies if t != a):
+                if a in TESTED and b in TESTED and TESTED.index(b) < TESTED.index(a):
+                    continue  # RNS against RNSE once
+                r = ranksum(samples[(a, v)], samples[(b, v)])
+                rows.append(
+                    {
+                        "setting": spec["setting"], "value": v, "strategy": a, "other": b,
+                        "mI": float(np.mean(samples[(a, v)])),
+                        "other_mI": float(np.mean(samples[(b, v)])),
+                        "U": r.statistic, "z": r.z, "p": r.pvalue, "n": r.n_a, "other_n": r.n_b,
+                    }
+                )  # fmt: skip
+    cols = ["setting", "value", "strategy", "other", "mI", "other_mI", "U", "z", "p", "n"]
+    df = pd.DataFrame(rows, columns=[*cols, "other_n"])
+    df["p_holm"] = holm(df["p"].to_numpy()) if len(df) else []
+    df["significant"] = df["p"] < 0.05
+    df["significant_holm"] = df["p_holm"] < 0.05
+    atomic_write(out, lambda p: df.to_csv(p, index=False, float_format="%.6g"))
+    return df
+
+
+def _md(rows: Sequence[Sequence[str]]) -> str:
+    head, *body = rows
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(r) + " |" for r in body]
+    return "\n".join(lines) + "\n"
+
+
+def _ours_paper(ours: float, paper: float) -> str:
+    if pd.isna(paper):
+        return f"{ours:.1f}"
+    return f"{ours:.1f} ({paper:.1f}, {100.0 * (ours - paper) / paper:+.1f}%)"
+
+
+def markdown_table(
+    spec: Mapping[str, Any],
+    table: str | os.PathLike,
+    out: str | os.PathLike,
+    wilcoxon: str | os.PathLike | None = None,
+) -> str:
+    """A published table as Markdown: ours, then (the paper's, the difference in %).
+
+    ``spec['kind']``: ``sweep`` (Tables 4-6: one row per setting, a column per strategy, mI
+    then dI) or ``networks`` (Table 3). With ``wilcoxon`` (a :func:`wilcoxon_table`), an RNS or
+    RNSE entry is followed by ``= X`` for each strategy X from which it does not differ
+    significantly (two-sided rank-sum test, p >= 0.05), the way the paper's text reports them.
+    """
+    df = pd.read_csv(table)
+    title = spec.get("title", "")
+    if spec["kind"] == "networks":
+        rows = [["network", "train_error", "vali_error", "test_error", "mI", "dI", "networks"]]
+        for _, r in df.iterrows():
+            rows.append(
+                [r["network"]]
+                + [f"{r[c]:.4f} ({r[f'paper_{c}']:.2f})" for c in
+                   ("train_error", "vali_error", "test_error")]
+                + [_ours_paper(r["mI"], r["paper_mI"]), _ours_paper(r["dI"], r["paper_dI"])]
+                + [str(int(r["networks"]))]
+            )  # fmt: skip
+        text = (
+            f"{title}\n\nOurs (the paper's, difference). Errors: MSE on (heading / pi, state).\n\n"
+        )
+        atomic_write(out, lambda p: p.write_text(text + _md(rows)))
+        return text
+    same: dict[tuple[str, int], list[str]] = {}
+    if wilcoxon is not None:
+        w = pd.read_csv(wilcoxon)
+        for _, r in w[~w["significant"].astype(bool)].iterrows():
+            same.setdefault((r["strategy"], int(r["value"])), []).append(
+                LABELS.get(r["other"], r["other"])
+            )
+            if r["other"] in TESTED:
+                same.setdefault((r["other"], int(r["value"])), []).append(LABELS[r["strategy"]])
+    strategies = _order(df["strategy"].unique())
+    parts = [f"{title}\n\nOurs (the paper's, difference in %)."]
+    if wilcoxon is not None:
+        parts[0] += " `= X`: no significant difference from X (two-sided rank-sum, 95%)."
+    for metric in ("mI", "dI"):
+        rows = [[df["setting"].iloc[0]] + [LABELS.get(s, s) for s in strategies]]
+        for v in sorted(df["value"].unique()):
+            row = [str(v)]
+            for s in strategies:
+                d = df[(df["strategy"] == s) & (df["value"] == v)]
+                if d.empty:
+                    row.append("")
+                    continue
+                r = d.iloc[0]
+                cell = _ours_paper(r[metric], r[f"paper_{metric}"])
+                if metric == "mI" and same.get((s, int(v))):
+                    cell += " " + " ".join(f"= {x}" for x in same[(s, int(v))])
+                row.append(cell)
+            rows.append(row)
+        parts.append(f"**{metric}**\n\n" + _md(rows))
+    text = "\n\n".join(parts)
+    atomic_write(out, lambda p: p.write_text(text))
+    return text
 
 
 # --------------------------------------------------------------------------------------------
@@ -317,29 +472,31 @@ STAGE_CODE: dict[str, tuple[list[str], str]] = {
     "cell": (["swarmcore.experiments:run_cell"], "cell.py"),
     "sweep_table": (["swarmcore.experiments:assemble_table"], "sweep_table.py"),
     "slopes": (["swarmcore.experiments:slope_table"], "slopes.py"),
+    "wilcoxon": (["swarmcore.experiments:wilcoxon_table"], "wilcoxon.py"),
+    "markdown": (["swarmcore.experiments:markdown_table"], "markdown.py"),
+    "report_notebook": (["swarmcore.report:build", "swarmcore.report:claims"], "report.py"),
     "sweep_figure": (["swarmcore.plots:sweep_figure"], "sweep_figure.py"),
     "slope_figure": (["swarmcore.plots:slope_figure"], "slope_figure.py"),
     "world_figure": (["swarmcore.plots:world_figure"], "world_figure.py"),
+    "dataset": (["swarmcore.learning:make_dataset"], "dataset.py"),
+    "train": (["swarmcore.learning:train_network"], "train.py"),
+    "network_table": (["swarmcore.learning:network_table"], "network_table.py"),
+    "select": (["swarmcore.learning:select_network"], "select.py"),
+    "evolve": (["swarmcore.learning:evolve"], "evolve.py"),
+    "evolution_figure": (["swarmcore.plots:evolution_figure"], "evolution_figure.py"),
 }
 
 #: Targets whose stages do not exist yet, and why.
-PENDING = {
-    "table3": "table3 (the four network types' errors, mI and dI) needs the dataset, train and "
-    "evaluate stages (DESIGN.md §5.1-5.3), which do not exist yet",
-    "fig5": "fig5 (the GFWA convergence curve) needs the evolve stage (DESIGN.md §5.4), which "
-    "does not exist yet",
-    "report": "report (the papermill notebook with every table and figure) needs the report "
-    "stage (DESIGN.md §5.6), which does not exist yet",
-}
+PENDING: dict[str, str] = {}
 
 #: Paper artefact -> (published tables, published figures).
 TARGETS: dict[str, tuple[list[str], list[str]]] = {
-    "table3": ([], []),
+    "table3": (["table3"], []),
     "table4": (["table4"], []),
     "table5": (["table5"], []),
     "table6": (["table6"], []),
     "fig2": ([], ["fig2"]),
-    "fig5": ([], []),
+    "fig5": (["fig5"], ["fig5"]),
     "fig6": ([], ["fig6"]),
     "fig7": ([], ["fig7"]),
     "fig8": ([], ["fig8"]),
@@ -350,7 +507,7 @@ TARGETS: dict[str, tuple[list[str], list[str]]] = {
     "fig13": ([], ["fig13"]),
     "fig14": ([], ["fig14"]),
     "fig15": (["fig15"], ["fig15"]),
-    "report": ([], []),
+    "report": ([], []),  # results/report/index.html, added by plan()
 }
 
 #: Published tables: name -> (sweep, kind).
@@ -377,6 +534,8 @@ SLOPE_FIGURES = {
     "fig15": ("collect", "Fig. 15: extra mI for one added collection time"),
 }
 WORLD_FIGURES = {"fig2": False, "fig8": True}  # name -> with obstacles
+#: Beyond the paper: figures with the travel-time lower bound drawn in.
+BOUND_FIGURES = ("fig6", "fig10")
 
 
 def stage_fingerprints(
@@ -454,7 +613,12 @@ def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
             )
     for name in config["strategies"]:
         if name in LEARNED:
-            out[name] = dict(overrides.get(name) or {})
+            if overrides.get(name):
+                raise ConfigError(
+                    f"strategy_params: {name!r} takes no parameters (its network comes from the "
+                    f"{LEARNED[name]} stage)"
+                )
+            out[name] = {}
             continue
         if name == "mlp":
             raise ConfigError(
@@ -469,6 +633,200 @@ def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
         except ValueError as exc:  # UnknownStrategyError, ParameterError
             raise ConfigError(f"strategy_params: {exc}") from None
     return out
+
+
+def _plan_learning(
+    config: Mapping[str, Any],
+    st: store.Store,
+    p: Plan,
+    code: Mapping[str, str],
+    root: str,
+    cell: Any,
+    world_of: Any,
+    paper: Any,
+) -> dict[str, store.Artefact]:
+    """Stages 1 and 2 (DESIGN.md §5.1-5.4): dataset, trainings, Table 3, RNS, evolution, Fig. 5.
+
+    Returns the weights artefact of each learned strategy (``rns``: the selection, ``rnse``:
+    the first optimiser's evolution), which the sweeps' cells of those strategies read.
+    """
+    from .learning import train_config
+    from .world import ParameterError
+
+    ds_cfg = dict(config["dataset"])
+    if int(ds_cfg["seed"]) == int(config["seed"]):
+        raise ConfigError(
+            f"dataset.seed: {ds_cfg['seed']} is also 'seed'; the networks would be scored on the "
+            "maps they were trained on (use another seed)"
+        )
+    if int(config["evolve"]["fitness"]["seed"]) == int(config["seed"]):
+        raise ConfigError(
+            "evolve.fitness.seed: equal to 'seed'; RNSE would be measured on its fitness maps "
+            "(use another seed)"
+        )
+    ds = st.add(
+        store.Artefact(
+            "dataset",
+            ds_cfg,
+            {},
+            code["dataset"],
+            {"dataset": "dataset.npz", "summary": "summary.json"},
+            seeds={
+                "seed": ds_cfg["seed"],
+                "derivation": "maps, runs, sampling and split: "
+                "swarmcore.rng trees of the dataset seed (labels 0, 1, 20, 21)",
+            },
+            root=root,
+        )
+    )
+    tr = config["train"]
+    try:
+        train_config({"net_type": tr["types"][0], **tr["config"]})
+    except (ParameterError, TypeError) as exc:
+        raise ConfigError(f"train.config: {exc}") from None
+    trainings: list[store.Artefact] = []
+    for net_type in tr["types"]:
+        for k in range(int(tr["networks"])):
+            spec = {"network": f"{net_type}/{k}", "net_type": net_type, "seed": k, **tr["config"]}
+            trainings.append(
+                st.add(
+                    store.Artefact(
+                        "train",
+                        spec,
+                        {"dataset": ds},
+                        code["train"],
+                        {"weights": "weights.pt", "summary": "training.json"},
+                        seeds={
+                            "seed": k,
+                            "derivation": "initial weights, batches, dropout: "
+                            "swarmcore.rng stream (seed, 30)",
+                        },
+                        root=root,
+                    )
+                )
+            )
+    t3 = config["table3"]
+    eps = {"maps": int(t3["maps"]), "runs_per_map": int(t3["runs_per_map"]), "first_map": 0}
+    evals = [cell("mlp", world_of(), weights=a, eps=eps) for a in trainings]
+    summaries = [store.Output(a, "summary") for a in trainings]
+    p.tables["table3"] = st.add(
+        store.Artefact(
+            "network_table",
+            {"table": "table3"},
+            {"trainings": summaries, "cells": evals, "paper": paper("table3.csv")},
+            code["network_table"],
+            {"table": "table.csv", "networks": "networks.csv"},
+            root=root,
+        )
+    )
+    chosen = [i for i, a in enumerate(trainings) if a.params["net_type"] == config["select"]]
+    if not chosen:
+        raise ConfigError(f"select: {config['select']!r} is not one of train.types {tr['types']}")
+    rns = st.add(
+        store.Artefact(
+            "select",
+            {"network": config["select"]},
+            {
+                "weights": [trainings[i] for i in chosen],
+                "trainings": [summaries[i] for i in chosen],
+                "cells": [evals[i] for i in chosen],
+            },
+            code["select"],
+            {"weights": "weights.pt", "summary": "selection.json"},
+            root=root,
+        )
+    )
+    ev = config["evolve"]
+    runs: list[store.Artefact] = []
+    for opt in ev["optimisers"]:
+        spec = {
+            "optimiser": opt,
+            "budget": 1 + int(ev["generations"]) * (int(ev["sparks"]) + 1),
+            "amplitude": float(ev["amplitude"]),
+            "sparks": int(ev["sparks"]),
+            "sigma": float(ev["sigma"]),
+            "seed": int(ev["seed"]),
+            "world": world_of(),
+            "fitness": dict(ev["fitness"]),
+            "remeasure": {**ev["remeasure"], "seed": int(config["seed"])},
+        }
+        runs.append(
+            st.add(
+                store.Artefact(
+                    "evolve",
+                    spec,
+                    {"weights": rns},
+                    code["evolve"],
+                    {"weights": "weights.pt", "history": "history.csv", "summary": "summary.json"},
+                    seeds={
+                        "seed": spec["seed"],
+                        "fitness_seed": ev["fitness"]["seed"],
+                        "remeasure_seed": int(config["seed"]),
+                    },
+                    root=root,
+                )
+            )
+        )
+    fig5 = st.add(
+        store.Artefact(
+            "evolution_figure",
+            {
+                "figure": "fig5",
+                "optimisers": list(ev["optimisers"]),
+                "title": "Fig. 5: the evolution of the last layer (50 robots, 10 targets)",
+            },
+            {"histories": [store.Output(r, "history") for r in runs]},
+            code["evolution_figure"],
+            {"png": "figure.png", "pdf": "figure.pdf", "table": "curve.csv"},
+            root=root,
+        )
+    )
+    p.figures["fig5"] = fig5
+    p.tables["fig5"] = fig5
+    return {"rns": rns, "rnse": runs[0]}
+
+
+def _plan_report(
+    config: Mapping[str, Any],
+    st: store.Store,
+    p: Plan,
+    code: Mapping[str, str],
+    root: str,
+    paper_dir: Path,
+    repo: Path,
+) -> store.Artefact:
+    """The report (DESIGN.md §5.6): every published table and figure, and the claims."""
+    tables = {n: store.Output(a, "table") for n, a in sorted(p.tables.items())}
+    figures = {n: store.Output(a, "png") for n, a in sorted(p.figures.items())}
+    markdown = {n: store.Output(a, "markdown") for n, a in sorted(p.markdown.items())}
+    prov = {n: store.Output(a, "provenance") for n, a in {**p.tables, **p.figures}.items()}
+    extra = {
+        f"{a.rule}: {a.params.get('optimiser', a.params.get('network', ''))}": store.Output(
+            a, "summary"
+        )
+        for a in st
+        if a.rule in ("select", "evolve")
+    }
+    inputs: dict[str, Any] = {}
+    params: dict[str, Any] = {"names": {}}
+    for group, d in (("tables", tables), ("figures", figures), ("markdown", markdown),
+                     ("provenance", prov), ("extra", extra)):  # fmt: skip
+        names = sorted(d)
+        params["names"][group] = names
+        inputs[group] = [d[n] for n in names]
+    inputs["notebook"] = store.Source.of("workflow/notebooks/report.ipynb", base=repo)
+    inputs["readme"] = store.Source.of("README.md", base=repo)
+    params["config"] = {k: config[k] for k in ("maps", "runs_per_map", "strategies", "seed")}
+    return st.add(
+        store.Artefact(
+            "report_notebook",
+            params,
+            inputs,
+            code["report_notebook"],
+            {"html": "index.html", "notebook": "report.ipynb"},
+            root=root,
+        )
+    )
 
 
 def plan(
@@ -498,22 +856,31 @@ def plan(
         "first_map": 0,
     }
 
-    def cell(strategy: str, world: dict[str, int]) -> store.Artefact:
+    def cell(
+        strategy: str,
+        world: dict[str, int],
+        *,
+        weights: store.Artefact | None = None,
+        eps: Mapping[str, int] | None = None,
+    ) -> store.Artefact:
+        eps = dict(episodes if eps is None else eps)
         params = {
             "strategy": strategy,
-            "strategy_params": strategies[strategy],
+            "strategy_params": strategies.get(strategy, {}),
             "world": world,
             "seed": seed,
-            **episodes,
+            **eps,
         }
         seeds = {
             "seed": seed,
-            **episodes,
+            **eps,
             "derivation": "map m: SeedSequence(seed, spawn_key=(0, m)); run r on map m: "
             "SeedSequence(seed, spawn_key=(1, m, r)) (swarmcore.rng)",
         }
-        inputs: dict[str, Any] = {}
-        a = st.add(
+        if strategy in LEARNED and weights is None:
+            weights = learned[strategy]
+        inputs: dict[str, Any] = {} if weights is None else {"weights": weights}
+        return st.add(
             store.Artefact(
                 "cell",
                 params,
@@ -524,12 +891,19 @@ def plan(
                 root=root,
             )
         )
-        if strategy in LEARNED:
-            p.cell_pending[a.key] = (
-                f"strategy {strategy!r} needs a trained network from the {LEARNED[strategy]} stage "
-                "(DESIGN.md §5.2-5.4), which does not exist yet; remove it from 'strategies'"
-            )
-        return a
+
+    def world_of(**over: int) -> dict[str, int]:
+        world = {
+            "robots": int(defaults["robots"]),
+            "targets": int(defaults["targets"]),
+            "collect": int(defaults["collect"]),
+            "obstacles": 0,
+            "max_iters": int(config["max_iters"]),
+        }
+        world.update(over)
+        return world
+
+    learned = _plan_learning(config, st, p, code, root, cell, world_of, paper)
 
     tables: dict[str, store.Artefact] = {}
     for sw in SWEEPS.values():
@@ -537,13 +911,7 @@ def plan(
         cells = []
         for s in _order(list(strategies)):
             for v in values:
-                world = {
-                    "robots": int(defaults["robots"]),
-                    "targets": int(defaults["targets"]),
-                    "collect": int(defaults["collect"]),
-                    "obstacles": int(config["obstacles"]) if sw.obstacles else 0,
-                    "max_iters": int(config["max_iters"]),
-                }
+                world = world_of(obstacles=int(config["obstacles"]) if sw.obstacles else 0)
                 world[sw.world_key] = v
                 cells.append(cell(s, world))
         params = {
@@ -565,6 +933,20 @@ def plan(
                 root=root,
             )
         )
+
+    if any(t in strategies for t in TESTED):
+        for sw in SWEEPS.values():
+            table = tables[sw.name]
+            p.tables[f"wilcoxon_{sw.name}"] = st.add(
+                store.Artefact(
+                    "wilcoxon",
+                    {k: table.params[k] for k in ("sweep", "setting", "world_key", "cells")},
+                    {"cells": table.inputs["cells"]},
+                    code["wilcoxon"],
+                    {"table": "wilcoxon.csv"},
+                    root=root,
+                )
+            )
 
     slopes = {}
     for name, (sweep, _title) in SLOPE_FIGURES.items():
@@ -590,6 +972,7 @@ def plan(
             "xlabel": sw.xlabel,
             "figure": name,
             "reference_label": None,
+            "bound": name in BOUND_FIGURES,
         }
         inputs: dict[str, Any] = {"table": tables[sweep]}
         if sw.obstacles:  # no published numbers for Fig. 9: show the paper's obstacle-free ones
@@ -638,9 +1021,43 @@ def plan(
             )
         )
 
+    wilcoxon = {
+        "table4": "population",
+        "fig9": "obstacles",
+        "table5": "targets",
+        "table6": "collect",
+    }
+    titles = {
+        "table3": "Table 3: the four network types",
+        "table4": "Table 4: population 25-200 (10 targets)",
+        "table5": "Table 5: number of targets (50 robots)",
+        "table6": "Table 6: collection times (50 robots, 10 targets)",
+    }
+    for name, title in titles.items():
+        inputs = {"table": p.tables[name]}
+        w = f"wilcoxon_{wilcoxon.get(name)}"
+        if w in p.tables:
+            inputs["wilcoxon"] = p.tables[w]
+        kind = "networks" if name == "table3" else "sweep"
+        p.markdown[name] = st.add(
+            store.Artefact(
+                "markdown",
+                {"kind": kind, "title": title, "table": name},
+                inputs,
+                code["markdown"],
+                {"markdown": "table.md"},
+                root=root,
+            )
+        )
+    p.report = _plan_report(config, st, p, code, root, paper_dir, repo)
     for target, (tabs, figs) in TARGETS.items():
+        if f"wilcoxon_{wilcoxon.get(target)}" in p.tables:  # with RNS or RNSE among the strategies
+            tabs = [*tabs, f"wilcoxon_{wilcoxon[target]}"]
         files = [f"results/tables/{t}.csv" for t in tabs]
+        files += [f"results/tables/{t}.md" for t in tabs if t in p.markdown]
         files += [f"results/figures/{f}.{ext}" for f in figs for ext in ("png", "pdf")]
+        if target == "report":
+            files = ["results/report/index.html"]
         p.targets[target] = files
         if target in PENDING:
             p.pending[target] = PENDING[target]
@@ -649,7 +1066,7 @@ def plan(
 
 def published_source(p: Plan, kind: str, name: str) -> store.Artefact:
     """The stored artefact behind ``results/tables/<name>.csv`` or ``results/figures/<name>.*``."""
-    table = p.tables if kind == "table" else p.figures
+    table = {"table": p.tables, "figure": p.figures, "markdown": p.markdown}[kind]
     if name not in table:
         raise KeyError(f"there is no published {kind} {name!r} (known: {', '.join(sorted(table))})")
     return table[name]

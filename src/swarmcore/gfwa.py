@@ -545,7 +545,9 @@ def minimize_sep_cma(
     gfwa.md §4: ``popsize=12`` mirrors GFWA's 12 evaluations per generation and ``sigma0=3e-3``
     its amplitude. x0 is evaluated first (1 evaluation, as in GFWA), then one call of ``f``
     per generation of ``popsize`` candidates while a whole generation fits in the budget.
-    The result is the best point ever evaluated.
+    pycma's stops on flat or stagnating values are switched off, so that it spends the same
+    budget as GFWA (a noisy, integer-valued fitness is often flat at small scales). The
+    result is the best point ever evaluated.
     """
     import cma  # imported here: only this helper needs it
 
@@ -575,6 +577,10 @@ def minimize_sep_cma(
         "CMA_diagonal": True,
         "seed": cma_seed,
         "maxfevals": budget - 1,
+        "tolfun": 0.0,
+        "tolfunhist": 0.0,
+        "tolflatfitness": budget,
+        "tolstagnation": budget,
         "verbose": -9,
         "verb_log": 0,
         "verb_disp": 0,

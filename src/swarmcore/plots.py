@@ -132,12 +132,14 @@ def sweep_figure(
     xlabel: str,
     reference: str | os.PathLike | None = None,
     reference_label: str | None = None,
+    bound: bool = False,
 ) -> None:
     """mI or dI (``metric``) of every strategy against the swept setting (Figs. 6, 7, 9-11, 13, 14).
 
     The paper's values come from the table's ``paper_<metric>`` column, or, for a sweep the
     paper has no table of (Fig. 9), from ``reference`` (a paper-values CSV) under
-    ``reference_label``.
+    ``reference_label``. With ``bound``, beyond the paper, the travel-time lower bound of
+    :func:`swarmcore.stats.travel_time_bound` at each setting (Figs. 6 and 10).
     """
     if metric not in ("mI", "dI"):
         raise ValueError(f"metric must be mI or dI, not {metric!r}")
@@ -179,6 +181,16 @@ def sweep_figure(
         )[0]
         if st["dashes"]:
             line.set_dashes(st["dashes"])
+    if bound:
+        from .stats import travel_time_bound
+
+        w = df.drop_duplicates("value").sort_values("value")
+        lb = [travel_time_bound(r.robots, r.targets, r.collect) for r in w.itertuples()]
+        ax.plot(w["value"], lb, color="#555555", linestyle=(0, (1, 1)), linewidth=1.2)
+        ax.annotate(
+            "lower bound (travel time)", (w["value"].iloc[-1], lb[-1]), xytext=(0, -10),
+            textcoords="offset points", ha="right", fontsize=7, color="#555555",
+        )  # fmt: skip
     ax.set_xticks(sorted(df["value"].unique()))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(f"{metric} (iterations)" if metric == "mI" else f"{metric} (std of iterations)")
@@ -264,3 +276,59 @@ def world_figure(
     world = World(robots=robots, targets=targets, obstacles=obstacles)
     render_world(world, seed=seed, map_index=map_index, out=png)
     render_world(world, seed=seed, map_index=map_index, out=pdf)
+
+
+#: The paper's Fig. 5 (§4.3.3): the recorded mI went from 159 to 152; re-measured, RNSE is ~155.
+PAPER_FIG5 = {"start": 159.0, "recorded_end": 152.0, "actual": 155.0}
+OPTIMISER_LABELS = {"gfwa": "GFWA", "sep-cma": "sep-CMA-ES"}
+
+
+def evolution_figure(
+    spec: dict,
+    histories: Sequence[str | os.PathLike],
+    png: str | os.PathLike,
+    pdf: str | os.PathLike,
+    table: str | os.PathLike,
+) -> pd.DataFrame:
+    """Fig. 5: the recorded best mI against evaluations, and the incumbent re-measured on fresh
+    maps, per optimiser (``spec['optimisers']``, in the order of ``histories``); the paper's
+    start (159), recorded end (152) and actual RNSE (155) as faint lines. ``table`` gets the
+    curves' data (one row per optimiser and generation)."""
+    names = list(spec["optimisers"])
+    if len(names) != len(histories):
+        raise ValueError(f"{len(names)} optimisers but {len(histories)} histories")
+    frames = []
+    for name, path in zip(names, histories, strict=True):
+        d = pd.read_csv(path)
+        d.insert(0, "optimiser", name)
+        frames.append(d)
+    df = pd.concat(frames, ignore_index=True)
+    plt.rcParams.update(STYLE)
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    styles = {"gfwa": ("#0173b2", "o", ()), "sep-cma": ("#d55e00", "s", (4, 2))}
+    for name in names:
+        d = df[df["optimiser"] == name]
+        color, marker, dashes = styles.get(name, ("#029e73", "D", (2, 2)))
+        label = OPTIMISER_LABELS.get(name, name)
+        line = ax.step(
+            d["evaluations"], d["best"], where="post", color=color, linewidth=1.5,
+            label=f"{label}: recorded best (fitness maps)",
+        )[0]  # fmt: skip
+        if dashes:
+            line.set_dashes(dashes)
+        f = d.dropna(subset=["fresh_mI"])
+        ax.plot(
+            f["evaluations"], f["fresh_mI"], linestyle="none", marker=marker, color=color,
+            markerfacecolor="white", markersize=6, label=f"{label}: incumbent on fresh maps",
+        )  # fmt: skip
+    for key, ls, text in (("start", ":", "paper: RNS 159"), ("recorded_end", "--", "paper: 152"),
+                          ("actual", "-.", "paper: RNSE actual 155")):  # fmt: skip
+        ax.axhline(PAPER_FIG5[key], color="#949494", linestyle=ls, linewidth=0.9, label=text)
+    ax.set_xlabel("evaluations")
+    ax.set_ylabel("mI (iterations)")
+    ax.set_title(spec.get("title", "Fig. 5"), fontsize=9)
+    ax.legend(fontsize=7, loc="best")
+    fig.tight_layout()
+    _save(fig, png, pdf)
+    atomic_write(table, lambda p: df.to_csv(p, index=False))
+    return df

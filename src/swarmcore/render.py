@@ -60,3 +60,89 @@ def render_world(
         out, lambda p: fig.savefig(p, dpi=dpi, format=p.suffix.lstrip(".").split(".")[-1] or "png")
     )
     plt.close(fig)
+
+
+def record_episode(
+    world: World, strategy: object, seed: int = 0, map_index: int = 0, run: int = 0
+) -> dict[str, np.ndarray]:
+    """One episode's trajectory: per iteration the robots' positions and states, and which
+    targets are still there (arrays with the iteration first)."""
+    from . import rng
+    from .engine import Episodes, run_batch
+    from .world import RUN_LABEL
+
+    frames: dict[str, list[np.ndarray]] = {"x": [], "y": [], "state": [], "alive": []}
+
+    def rec(step) -> None:  # noqa: ANN001 - an engine Step
+        frames["x"].append(step.x[0].copy())
+        frames["y"].append(step.y[0].copy())
+        frames["state"].append(step.state[0].copy())
+        frames["alive"].append(step.alive[0].copy())
+
+    key = rng.episode_keys(seed, RUN_LABEL, map_index, count=run + 1)[run : run + 1]
+    eps = Episodes(np.array([map_index]), np.array([run]), key)
+    iterations, censored = run_batch(strategy, world, eps, seed, recorder=rec)
+    out = {k: np.stack(v) for k, v in frames.items()}
+    out["iterations"] = iterations
+    out["censored"] = censored
+    return out
+
+
+#: Colours of Table 1's states in the animation: search, processing, diffusion.
+STATE_COLOURS = {-1: "#0173b2", 0: "#d55e00", 1: "#029e73"}
+
+
+def render_episode(
+    world: World,
+    strategy: object,
+    out: str | os.PathLike,
+    *,
+    seed: int = 0,
+    map_index: int = 0,
+    run: int = 0,
+    every: int = 2,
+    fps: int = 12,
+    dpi: int = 80,
+) -> int:
+    """Animate one episode as a GIF (every ``every``-th iteration); returns its iterations.
+
+    Robots are coloured by state (search blue, target processing orange, diffusion green);
+    targets disappear when collected, with their fitness rings.
+    """
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    if every < 1:
+        raise ValueError(f"every={every} is out of range (an integer >= 1)")
+    m = make_map(world, seed, map_index)
+    tr = record_episode(world, strategy, seed, map_index, run)
+    fig, ax = plt.subplots(figsize=(5, 5))
+    img = ax.imshow(np.zeros((250, 250)), origin="lower", extent=(0, world.size, 0, world.size),
+                    cmap="Blues", vmin=0, vmax=world.rings, alpha=0.7)  # fmt: skip
+    tgt = ax.scatter([], [], s=30, facecolors="none", edgecolors="red", linewidths=1.5)
+    bots = ax.scatter(tr["x"][0], tr["y"][0], s=6)
+    for cx, cy in m.obstacles:
+        ax.add_patch(plt.Rectangle((cx, cy), 1.0, 1.0, color="black"))
+    ax.set_xlim(0, world.size)
+    ax.set_ylim(0, world.size)
+    ax.set_aspect("equal")
+    title = ax.set_title("")
+    n = len(tr["x"])
+    shown = list(range(0, n, every)) + ([n - 1] if (n - 1) % every else [])
+    cache: dict[bytes, np.ndarray] = {}
+
+    def draw(k: int) -> tuple:
+        alive = tr["alive"][k]
+        sig = alive.tobytes()
+        if sig not in cache:
+            cache[sig] = fitness_image(world, m.targets[alive], resolution=250)
+        img.set_data(np.ma.masked_where(cache[sig] == 0, cache[sig]))
+        tgt.set_offsets(m.targets[alive] if alive.any() else np.empty((0, 2)))
+        bots.set_offsets(np.column_stack([tr["x"][k], tr["y"][k]]))
+        bots.set_color([STATE_COLOURS[int(s)] for s in tr["state"][k]])
+        title.set_text(f"iteration {k + 1}: {int(alive.sum())} of {world.targets} targets left")
+        return img, tgt, bots, title
+
+    anim = FuncAnimation(fig, draw, frames=shown, blit=False)
+    atomic_write(out, lambda p: anim.save(p, writer=PillowWriter(fps=fps), dpi=dpi))
+    plt.close(fig)
+    return int(tr["iterations"][0])

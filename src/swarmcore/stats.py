@@ -194,3 +194,52 @@ def summarize(iterations: Any) -> Summary:
         return Summary(mI=m, dI=math.nan, n=n, sem=math.nan)
     sd = float(a.std(ddof=1))
     return Summary(mI=m, dI=sd, n=n, sem=sd / math.sqrt(n))
+
+
+# --------------------------------------------------------------------------- lower bound
+
+
+def _area_within(r: float, h: float) -> float:
+    """Area of the disc of radius r around the centre of a square of half-side h, inside it."""
+    if r <= h:
+        return math.pi * r * r
+    if r >= math.sqrt(2.0) * h:
+        return 4.0 * h * h
+    return math.pi * r * r - 4.0 * r * r * math.acos(h / r) + 4.0 * h * math.sqrt(r * r - h * h)
+
+
+def travel_time_bound(
+    robots: int,
+    targets: int,
+    collect: int,
+    *,
+    size: float = 1000.0,
+    speed: float = 5.0,
+    target_radius: float = 20.0,
+    sense_radius: float = 20.0,
+) -> float:
+    """A lower bound on the expected iterations of any strategy (research/strategies.md §2.6).
+
+    The paper's own bound (from PFSMS's article) is not published; this reconstruction is
+    ``max(travel, coverage) + ceil(collect / robots)``: *travel*, the expected distance from
+    the centre (where the swarm starts) to the farthest of ``targets`` uniform targets, less
+    the perception radius, over the speed, ``(1/v) int_{r_t}^{sqrt(2) h} (1 - F(r)^M) dr``
+    with F the share of the map within r of the centre; *coverage*, the time a swarm sweeping
+    a band 2 r_s wide needs to reach the last of M uniform targets,
+    ``M / (M + 1) * size^2 / (2 r_s v N)``; and the collection, with every robot working.
+    """
+    from scipy.integrate import quad
+
+    for name, v in (("robots", robots), ("targets", targets), ("collect", collect)):
+        if int(v) < 1:
+            raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
+    h = size / 2.0
+    m = int(targets)
+
+    def tail(r: float) -> float:
+        return 1.0 - (_area_within(r, h) / (size * size)) ** m
+
+    top = math.sqrt(2.0) * h
+    travel = quad(tail, target_radius, top, points=[h], limit=200)[0] / speed
+    coverage = m / (m + 1.0) * size * size / (2.0 * sense_radius * speed * int(robots))
+    return max(travel, coverage) + math.ceil(int(collect) / int(robots))

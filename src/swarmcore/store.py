@@ -160,10 +160,11 @@ class Artefact:
         return f"{self.folder}/provenance.json"
 
     def input_paths(self) -> dict[str, str | list[str]]:
-        """Named input paths for Snakemake: an upstream artefact stands for its main file."""
+        """Named input paths for Snakemake: an upstream artefact stands for its main file,
+        an :class:`Output` for the one it names."""
 
         def one(v: Any) -> str:
-            return v.path() if isinstance(v, Artefact) else v.path
+            return v.path() if isinstance(v, Artefact | Output) else v.path
 
         return {
             k: [one(x) for x in v] if isinstance(v, list | tuple) else one(v)
@@ -174,13 +175,31 @@ class Artefact:
         return {**{n: self.path(n) for n in self.files}, "provenance": self.provenance}
 
 
+@dataclass(frozen=True)
+class Output:
+    """One named output of an upstream artefact, as an input (e.g. a training's summary)."""
+
+    artefact: Artefact
+    name: str
+
+    def __post_init__(self) -> None:
+        self.artefact.path(self.name)  # raises KeyError for an output the rule does not write
+
+    def path(self) -> str:
+        return self.artefact.path(self.name)
+
+    @property
+    def full_key(self) -> str:
+        return f"{self.artefact.full_key}:{self.name}"
+
+
 def _input_hashes(inputs: Mapping[str, Any]) -> dict[str, Any]:
     def one(v: Any) -> str:
-        if isinstance(v, Artefact):
+        if isinstance(v, Artefact | Output):
             return v.full_key
         if isinstance(v, Source):
             return "sha256:" + v.sha256
-        raise TypeError(f"an input must be an Artefact or a Source, not {type(v).__name__}")
+        raise TypeError(f"an input must be an Artefact, Output or Source, not {type(v).__name__}")
 
     return {
         k: [one(x) for x in v] if isinstance(v, list | tuple) else one(v) for k, v in inputs.items()

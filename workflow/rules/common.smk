@@ -33,8 +33,6 @@ def store_inputs(rule_name):
     """Named inputs of a store rule's job (upstream artefacts and source files)."""
 
     def inputs(wildcards):
-        if rule_name == "cell" and wildcards.key in PLAN.cell_pending:
-            raise WorkflowError(PLAN.cell_pending[wildcards.key])
         return artefact(rule_name, wildcards).input_paths()
 
     return inputs
@@ -78,4 +76,4 @@ def target_files(target):
 
 wildcard_constraints:
     key="[0-9a-f]{16}",
-    name="[a-z0-9]+",
+    name="[a-z0-9_]+",

@@ -7,7 +7,11 @@ rule sweep_figure:
     input:
         unpack(store_inputs("sweep_figure")),
     output:
-        png="results/store/sweep_figure/{key}/figure.png",
+        png=report(
+            "results/store/sweep_figure/{key}/figure.png",
+            caption="../report/figure.rst",
+            category="Figures",
+        ),
         pdf="results/store/sweep_figure/{key}/figure.pdf",
         provenance="results/store/sweep_figure/{key}/provenance.json",
     log:
@@ -30,7 +34,11 @@ rule slope_figure:
     input:
         unpack(store_inputs("slope_figure")),
     output:
-        png="results/store/slope_figure/{key}/figure.png",
+        png=report(
+            "results/store/slope_figure/{key}/figure.png",
+            caption="../report/figure.rst",
+            category="Figures",
+        ),
         pdf="results/store/slope_figure/{key}/figure.pdf",
         provenance="results/store/slope_figure/{key}/provenance.json",
     log:
@@ -53,7 +61,11 @@ rule world_figure:
     input:
         unpack(store_inputs("world_figure")),
     output:
-        png="results/store/world_figure/{key}/figure.png",
+        png=report(
+            "results/store/world_figure/{key}/figure.png",
+            caption="../report/figure.rst",
+            category="Figures",
+        ),
         pdf="results/store/world_figure/{key}/figure.pdf",
         provenance="results/store/world_figure/{key}/provenance.json",
     log:

@@ -34,3 +34,59 @@ rule publish_figure:
     shell:
         "(cp {input.png:q} {output.png:q} && cp {input.pdf:q} {output.pdf:q} && "
         "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"
+
+
+rule publish_markdown:
+    """Copy a stored Markdown table (and its provenance) to results/tables/."""
+    input:
+        unpack(published_inputs("markdown")),
+    output:
+        markdown="results/tables/{name}.md",
+        provenance="results/tables/{name}.md.provenance.json",
+    log:
+        "results/logs/publish/markdown-{name}.log",
+    localrule: True
+    threads: 1
+    shell:
+        "(cp {input.markdown:q} {output.markdown:q} && "
+        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"
+
+
+rule report_notebook:
+    """The report: a papermill-run notebook with every table, figure and claim, as HTML."""
+    input:
+        unpack(store_inputs("report_notebook")),
+    output:
+        html="results/store/report_notebook/{key}/index.html",
+        notebook="results/store/report_notebook/{key}/report.ipynb",
+        provenance="results/store/report_notebook/{key}/provenance.json",
+    log:
+        "results/logs/report_notebook/{key}.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    params:
+        key=store_param("report_notebook", "key"),
+        spec=store_param("report_notebook", "spec"),
+        seeds=store_param("report_notebook", "seeds"),
+        code=store_param("report_notebook", "code"),
+    script:
+        "../scripts/report.py"
+
+
+rule publish_report:
+    """Copy the report (and its provenance) to results/report/."""
+    input:
+        html=lambda wildcards: PLAN.report.path("html"),
+        provenance=lambda wildcards: PLAN.report.provenance,
+    output:
+        html="results/report/index.html",
+        provenance="results/report/index.provenance.json",
+    log:
+        "results/logs/publish/report.log",
+    localrule: True
+    threads: 1
+    shell:
+        "(cp {input.html:q} {output.html:q} && "
+        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"

@@ -70,3 +70,47 @@ rule slopes:
         code=store_param("slopes", "code"),
     script:
         "../scripts/slopes.py"
+
+
+rule wilcoxon:
+    """Two-sided rank-sum tests of RNS and RNSE against every strategy in every setting (§5)."""
+    input:
+        unpack(store_inputs("wilcoxon")),
+    output:
+        table="results/store/wilcoxon/{key}/wilcoxon.csv",
+        provenance="results/store/wilcoxon/{key}/provenance.json",
+    log:
+        "results/logs/wilcoxon/{key}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        key=store_param("wilcoxon", "key"),
+        spec=store_param("wilcoxon", "spec"),
+        seeds=store_param("wilcoxon", "seeds"),
+        code=store_param("wilcoxon", "code"),
+    script:
+        "../scripts/wilcoxon.py"
+
+
+rule markdown:
+    """A published table as Markdown, ours beside the paper's, marks from the rank-sum tests."""
+    input:
+        unpack(store_inputs("markdown")),
+    output:
+        markdown="results/store/markdown/{key}/table.md",
+        provenance="results/store/markdown/{key}/provenance.json",
+    log:
+        "results/logs/markdown/{key}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        key=store_param("markdown", "key"),
+        spec=store_param("markdown", "spec"),
+        seeds=store_param("markdown", "seeds"),
+        code=store_param("markdown", "code"),
+    script:
+        "../scripts/markdown.py"

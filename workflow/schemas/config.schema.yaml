@@ -8,7 +8,7 @@ description: >
 type: object
 additionalProperties: false
 required: [seed, strategies, strategy_params, maps, runs_per_map, max_iters, workers, defaults,
-           obstacles, sweeps]
+           obstacles, sweeps, dataset, train, table3, select, evolve]
 
 $defs:
   settings:
@@ -149,3 +149,166 @@ properties:
           1, 5, 10, 15, 20, 30, 40, 50. Each 1 to 1000.
         allOf: [{$ref: "#/$defs/settings"}]
         items: {type: integer, minimum: 1, maximum: 1000}
+
+  dataset:
+    description: >
+      Stage 1's behaviour data set (paper §4.2.1, swarmcore.dataset.build_dataset): PFSMS
+      episodes at 50 robots and 10 targets on maps of their own seed, (iteration, robot)
+      pairs sampled uniformly, balanced, split 3:1:1 by map.
+    type: object
+    additionalProperties: false
+    required: [seed, samples, share, balance, per_episode]
+    properties:
+      seed:
+        description: >
+          Seed of the data set's maps, runs, sampling and split. It must differ from 'seed'
+          so that no network is scored on a map it was trained on. Range 0 to 2**32 - 1.
+        type: integer
+        minimum: 0
+        maximum: 4294967295
+      samples:
+        description: Size of the balanced set (the paper's 1.5 million). Range 100 to 100000000.
+        type: integer
+        minimum: 100
+        maximum: 100000000
+      share:
+        description: >
+          Share of "search state and fitness > 0" samples after balancing (the paper: about
+          1/2, from about 1/5 raw). Range 0.01 to 0.99.
+        type: number
+        minimum: 0.01
+        maximum: 0.99
+      balance:
+        description: >
+          How the share is reached: subsample (a uniform subset of each kind, no sample twice)
+          or oversample (every search sample, repeated evenly; fewer episodes).
+        enum: [subsample, oversample]
+      per_episode:
+        description: (iteration, robot) pairs drawn per episode. Range 1 to 9950.
+        type: integer
+        minimum: 1
+        maximum: 9950
+
+  train:
+    description: >
+      Stage 1's trainings (paper §4.2.2-4.2.3, swarmcore.nets.train): 'networks' seeds of each
+      of 'types'; 'config' holds swarmcore.nets.TrainConfig fields (checked when the workflow
+      is parsed); a field not given takes the paper's value.
+    type: object
+    additionalProperties: false
+    required: [types, networks, threads, config]
+    properties:
+      types:
+        description: Network types (§4.2.3), each once.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          enum: [ReLU_NoSAE, ReLU_SAE, SeLU_NoSAE, SeLU_SAE]
+      networks:
+        description: Networks (seeds 0..networks-1) per type; the paper trains 10. Range 1 to 100.
+        type: integer
+        minimum: 1
+        maximum: 100
+      threads:
+        description: >
+          torch threads of one training job (its 'threads'); results do not depend on it on
+          the CPU. Range 1 to 64.
+        type: integer
+        minimum: 1
+        maximum: 64
+      config:
+        description: >
+          TrainConfig fields: max_steps, batch, lr_max, lr_min, lr_decay, eval_every, patience,
+          sae_steps, heading_scale, heading_error (swarmcore/nets.py documents each).
+        type: object
+        propertyNames:
+          pattern: "^[a-z][a-z_]{0,31}$"
+        additionalProperties:
+          type: [number, string, "null"]
+
+  table3:
+    description: >
+      Episodes with which every network is simulated for Table 3 and the choice of RNS (50
+      robots, 10 targets, the maps of 'seed'); the paper uses 3000.
+    type: object
+    additionalProperties: false
+    required: [maps, runs_per_map]
+    properties:
+      maps: {type: integer, minimum: 1, maximum: 10000, description: Maps. Range 1 to 10000.}
+      runs_per_map:
+        type: integer
+        minimum: 1
+        maximum: 10000
+        description: Runs per map. Range 1 to 10000.
+
+  select:
+    description: The network type RNS is chosen from (the paper's ReLU_NoSAE, §4.2.4).
+    enum: [ReLU_NoSAE, ReLU_SAE, SeLU_NoSAE, SeLU_SAE]
+
+  evolve:
+    description: >
+      Stage 2 (paper §4.3, swarmcore.learning.evolve): the last layer of RNS (258 values)
+      optimised against mean iterations on fixed fitness episodes; the first optimiser's
+      result is RNSE.
+    type: object
+    additionalProperties: false
+    required: [optimisers, generations, sparks, amplitude, sigma, seed, fitness, remeasure]
+    properties:
+      optimisers:
+        description: >
+          gfwa (the paper's) and, beyond the paper, sep-cma (pycma's separable CMA-ES with the
+          same budget, population sparks + 1, sigma0 = amplitude). The first makes RNSE.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [gfwa, sep-cma]}
+      generations:
+        description: >
+          Generations; the budget is 1 + generations x (sparks + 1) evaluations. Range 1 to
+          100000.
+        type: integer
+        minimum: 1
+        maximum: 100000
+      sparks:
+        description: GFWA's sparks per generation (the paper's 11). Range 2 to 1000.
+        type: integer
+        minimum: 2
+        maximum: 1000
+      amplitude:
+        description: GFWA's initial explosion amplitude (the paper's 3e-3). Range (0, 10].
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+      sigma:
+        description: GFWA's share of best and worst sparks in the guiding vector (0.2). Range (0, 0.5].
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.5
+      seed:
+        description: The optimiser's own random seed. Range 0 to 2**32 - 1.
+        type: integer
+        minimum: 0
+        maximum: 4294967295
+      fitness:
+        description: >
+          The fitness episodes, the same for every candidate of the run; their seed must
+          differ from 'seed' (the sweeps' maps), where RNSE is measured.
+        type: object
+        additionalProperties: false
+        required: [seed, maps, runs_per_map]
+        properties:
+          seed: {type: integer, minimum: 0, maximum: 4294967295, description: Seed of the fitness maps and runs.}
+          maps: {type: integer, minimum: 1, maximum: 10000, description: Maps (the paper's 40).}
+          runs_per_map: {type: integer, minimum: 1, maximum: 10000, description: Runs per map (the paper's 25).}
+      remeasure:
+        description: >
+          The incumbent re-measured on fresh episodes (the maps of 'seed') at 'points'
+          generations spread over the run, the first and the last included (Fig. 5).
+        type: object
+        additionalProperties: false
+        required: [maps, runs_per_map, points]
+        properties:
+          maps: {type: integer, minimum: 1, maximum: 10000, description: Maps.}
+          runs_per_map: {type: integer, minimum: 1, maximum: 10000, description: Runs per map.}
+          points: {type: integer, minimum: 2, maximum: 1000, description: Generations re-measured.}

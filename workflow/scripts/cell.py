@@ -7,5 +7,10 @@ from _stage import stage
 with stage(snakemake) as params:
     from swarmcore.experiments import run_cell
 
-    summary = run_cell(params.spec, snakemake.output.episodes, workers=snakemake.threads)
+    summary = run_cell(
+        params.spec,
+        snakemake.output.episodes,
+        workers=snakemake.threads,
+        weights=snakemake.input.get("weights"),
+    )
     logging.info("summary %s", summary)

@@ -15,4 +15,5 @@ with stage(snakemake) as params:
         xlabel=spec["xlabel"],
         reference=snakemake.input.get("reference"),
         reference_label=spec["reference_label"],
+        bound=spec.get("bound", False),
     )

@@ -1,0 +1,410 @@
+"""The two learning stages as workflow artefacts (paper §4.2-4.3, DESIGN.md §5.1-5.4).
+
+Each function here is the body of one Snakemake rule (``workflow/rules/learning.smk``):
+
+* :func:`make_dataset`: PFSMS's behaviour data set (§4.2.1), :mod:`swarmcore.dataset`;
+* :func:`train_network`: one network of one type and seed (§4.2.2-4.2.3),
+  :func:`swarmcore.nets.train`, resumable from its checkpoint;
+* :func:`network_table`: Table 3, the errors and the simulated mI and dI of every network,
+  averaged per type, beside the paper's;
+* :func:`select_network`: RNS, the ReLU_NoSAE network with the lowest simulated mI (§4.2.4);
+* :func:`evolve`: the second stage (§4.3), GFWA (or, beyond the paper, separable CMA-ES) on
+  the 258 values of RNS's last layer; the result is RNSE, and the run's curve is Fig. 5.
+
+The networks are simulated by the sweep rule's :func:`swarmcore.experiments.run_cell` with the
+weights file as an input, so Table 3's evaluations and the sweeps of RNS and RNSE are cells
+like any other.
+
+Noise in stage 2 (research/gfwa.md §3): a candidate's fitness is its mean iterations over a
+fixed set of episodes (``fitness_seed``, ``maps x runs_per_map``), the same episodes for every
+candidate of the run (common random numbers). The recorded best therefore carries the winner's
+curse; the incumbent is re-measured on fresh maps (the evaluation maps of the sweeps, seed
+``remeasure_seed``) at a few generations, and RNSE is only ever reported from such fresh runs.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import fields
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from .io import atomic_write, write_json
+from .world import ParameterError
+
+#: What :func:`train_network` takes from a train spec besides the TrainConfig fields.
+_TRAIN_META = ("network",)
+
+
+def train_config(spec: Mapping[str, Any], threads: int = 1) -> Any:
+    """The :class:`swarmcore.nets.TrainConfig` of a train spec; unknown keys are refused."""
+    from .nets import TrainConfig
+
+    known = {f.name for f in fields(TrainConfig)} - {"threads", "device"}
+    cfg = {k: v for k, v in spec.items() if k not in _TRAIN_META}
+    unknown = sorted(set(cfg) - known)
+    if unknown:
+        raise ParameterError(
+            f"train: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(known))})"
+        )
+    return TrainConfig(**cfg, threads=int(threads))
+
+
+# --------------------------------------------------------------------------------------------
+# Stage 1
+
+
+def make_dataset(
+    spec: Mapping[str, Any], out: str | os.PathLike, summary: str | os.PathLike, workers: int = 1
+) -> dict[str, Any]:
+    """Build the balanced, split data set of ``spec`` (build_dataset's keywords) into ``out``."""
+    from .dataset import build_dataset, save_dataset
+
+    ds = build_dataset(**dict(spec), workers=int(workers))
+    save_dataset(ds, out)
+    write_json(summary, ds.info)
+    return ds.info
+
+
+def train_network(
+    spec: Mapping[str, Any],
+    dataset: str | os.PathLike,
+    out: str | os.PathLike,
+    summary: str | os.PathLike,
+    checkpoint: str | os.PathLike | None = None,
+    threads: int = 1,
+) -> dict[str, Any]:
+    """Train one network; a killed job resumes from ``checkpoint`` and ends with the same weights.
+
+    ``spec`` holds TrainConfig's fields (net_type, seed, max_steps, ...). Writes the kept
+    network to ``out`` and its errors and history to ``summary`` (JSON). The checkpoint is
+    removed once both are written.
+    """
+    from .dataset import load_dataset
+    from .nets import train
+
+    config = train_config(spec, threads)
+    data = load_dataset(dataset)
+    res = train(data, config, out=out, checkpoint=checkpoint)
+    record = {"network": spec.get("network"), **res.as_dict()}
+    write_json(summary, record)
+    if checkpoint is not None:
+        Path(checkpoint).unlink(missing_ok=True)
+    return record
+
+
+def _cell_stats(path: str | os.PathLike) -> dict[str, Any]:
+    from .experiments import cell_summary
+
+    return cell_summary(pd.read_csv(path))
+
+
+def network_rows(
+    trainings: Sequence[str | os.PathLike], cells: Sequence[str | os.PathLike]
+) -> pd.DataFrame:
+    """One row per network: type, seed, errors (training units and radians), mI, dI."""
+    if len(trainings) != len(cells):
+        raise ValueError(f"{len(trainings)} trainings but {len(cells)} evaluations")
+    rows = []
+    for t, c in zip(trainings, cells, strict=True):
+        rec = json.loads(Path(t).read_text())
+        rad = rec["errors_radians"]
+        rows.append(
+            {
+                "network": rec["net_type"],
+                "seed": rec["seed"],
+                "train_error": rec["train_error"],
+                "vali_error": rec["validation_error"],
+                "test_error": rec["test_error"],
+                "train_error_rad": rad["train"],
+                "vali_error_rad": rad["validation"],
+                "test_error_rad": rad["test"],
+                "best_step": rec["best_step"],
+                "steps": rec["steps"],
+                "train_seconds": rec["seconds"],
+                **_cell_stats(c),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+def network_table(
+    trainings: Sequence[str | os.PathLike],
+    cells: Sequence[str | os.PathLike],
+    paper: str | os.PathLike,
+    out: str | os.PathLike,
+    networks_out: str | os.PathLike,
+) -> pd.DataFrame:
+    """Table 3: per network type the mean errors, mI and dI of its networks, beside the paper's.
+
+    The paper's Table 3 does not say whether a type's row is one network or an average of its
+    ten; we give the mean over the type's networks (``networks`` of them) and, per network,
+    everything in ``networks_out``. mI and dI of a type are the mean of its networks' mI and dI.
+    Errors are the MSE on (heading / pi, state) and also with the heading in radians
+    (``*_rad``); the paper's units are not stated.
+    """
+    per = network_rows(trainings, cells)
+    atomic_write(networks_out, lambda p: per.round(6).to_csv(p, index=False))
+    cols = ["train_error", "vali_error", "test_error", "train_error_rad", "vali_error_rad"]
+    cols += ["test_error_rad", "mI", "dI", "censored", "train_seconds"]
+    agg = per.groupby("network", sort=False)[cols].mean()
+    agg["networks"] = per.groupby("network", sort=False).size()
+    agg["best_mI"] = per.groupby("network", sort=False)["mI"].min()
+    agg = agg.reset_index()
+    ref = pd.read_csv(paper).drop(columns=["activation", "sae"], errors="ignore")
+    ref = ref.rename(columns={c: f"paper_{c}" for c in ref.columns if c != "network"})
+    df = agg.merge(ref, on="network", how="left")
+    for m in ("mI", "dI"):
+        df[f"rel_{m}"] = 100.0 * (df[m] - df[f"paper_{m}"]) / df[f"paper_{m}"]
+    order = {n: i for i, n in enumerate(ref["network"])}
+    df = df.sort_values("network", key=lambda c: c.map(order)).reset_index(drop=True)
+    df = df.round(4)
+    atomic_write(out, lambda p: df.to_csv(p, index=False))
+    return df
+
+
+def select_network(
+    spec: Mapping[str, Any],
+    weights: Sequence[str | os.PathLike],
+    trainings: Sequence[str | os.PathLike],
+    cells: Sequence[str | os.PathLike],
+    out: str | os.PathLike,
+    summary: str | os.PathLike,
+) -> dict[str, Any]:
+    """RNS (§4.2.4): of the networks of ``spec['network']``, the one with the lowest simulated mI.
+
+    Ties go to the lower seed. The chosen weights are copied to ``out``; ``summary`` names the
+    choice and every candidate's mI.
+    """
+    per = network_rows(trainings, cells)
+    want = spec["network"]
+    cand = per.index[per["network"] == want].tolist()
+    if not cand:
+        raise ParameterError(
+            f"select: no network of type {want!r} among {sorted(set(per.network))}"
+        )
+    best = min(cand, key=lambda i: (per.loc[i, "mI"], per.loc[i, "seed"]))
+    data = Path(weights[best]).read_bytes()
+    atomic_write(out, lambda p: p.write_bytes(data))
+    record = {
+        "network": want,
+        "chosen_seed": int(per.loc[best, "seed"]),
+        "chosen_mI": float(per.loc[best, "mI"]),
+        "source": os.fspath(weights[best]),
+        "candidates": per.loc[cand, ["seed", "mI", "dI", "vali_error"]].to_dict("records"),
+    }
+    write_json(summary, record)
+    return record
+
+
+# --------------------------------------------------------------------------------------------
+# Stage 2
+
+
+class _Fitness:
+    """Mean iterations of candidate last layers over fixed episodes, a generation at a time.
+
+    All candidates of one call share the episodes (common random numbers); their episodes are
+    spread over ``workers`` forked processes, each running a contiguous share of the
+    (candidate, episode) list, so the values do not depend on ``workers``.
+    """
+
+    def __init__(self, weights: Any, world: Any, maps: int, runs: int, seed: int, workers: int):
+        from .engine import Episodes
+
+        self.weights = weights
+        self.world = world
+        self.episodes = Episodes.grid(seed, maps, runs)
+        self.seed = seed
+        self.workers = max(1, int(workers))
+        self.calls = 0
+
+    def strategy(self, head: np.ndarray) -> Any:
+        from .strategies import make
+
+        return make("mlp", weights=self.weights.with_head(head))
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        from .engine import run_batch, warm_up
+
+        self.calls += 1
+        strategies = [self.strategy(x) for x in np.atleast_2d(X)]
+        warm_up(strategies[0], self.world)
+        tasks = [(s, k) for k, s in enumerate(strategies)]
+        if self.workers == 1 or len(tasks) == 1:
+            its = [run_batch(s, self.world, self.episodes, self.seed)[0] for s, _ in tasks]
+        else:
+            ctx = get_context("fork")
+            args = [(s, self.world, self.episodes, self.seed) for s, _ in tasks]
+            with ProcessPoolExecutor(min(self.workers, len(args)), mp_context=ctx) as pool:
+                its = [r[0] for r in pool.map(_run_one, args)]
+        return np.array([float(np.mean(i)) for i in its])
+
+
+def _run_one(args: tuple) -> tuple[np.ndarray, np.ndarray]:
+    from .engine import run_batch
+
+    strategy, world, episodes, seed = args
+    return run_batch(strategy, world, episodes, seed)
+
+
+def _gfwa_run(
+    f: _Fitness, x0: np.ndarray, spec: Mapping[str, Any], checkpoint: Path | None
+) -> tuple[Any, list[dict[str, Any]]]:
+    """GFWA with the incumbent of every generation; resumable from ``checkpoint``."""
+    from .gfwa import GFWA
+
+    opt = GFWA(
+        x0,
+        budget=int(spec["budget"]),
+        amplitude=float(spec["amplitude"]),
+        sparks=int(spec["sparks"]),
+        sigma=float(spec["sigma"]),
+        seed=int(spec["seed"]),
+    )
+    incumbents: list[list[float]] = []
+    if checkpoint is not None and checkpoint.exists():
+        state = json.loads(checkpoint.read_text())
+        resumed = GFWA.from_state(state["gfwa"])
+        if json.loads(json.dumps(opt.config())) != resumed.config():
+            raise ParameterError(f"checkpoint {checkpoint} belongs to another run; delete it")
+        opt, incumbents = resumed, state["incumbents"]
+    while not opt.done:
+        opt.tell(f(opt.ask()))
+        while len(incumbents) < len(opt.history):  # a generation ended: keep its firework
+            incumbents.append(opt.x.tolist())
+        if checkpoint is not None:
+            state = {"gfwa": opt.state_dict(), "incumbents": incumbents}
+            _write_text(checkpoint, json.dumps(state))
+    res = opt.result()
+    return res, [
+        {"generation": r["generation"], "evaluations": r["evaluations"], "best": r["best"],
+         "amplitude": r["amplitude"], "x": incumbents[k]}
+        for k, r in enumerate(res.history)
+    ]  # fmt: skip
+
+
+def _sep_cma_run(
+    f: _Fitness, x0: np.ndarray, spec: Mapping[str, Any]
+) -> tuple[Any, list[dict[str, Any]]]:
+    """pycma's separable CMA-ES on the same budget; the incumbent is the best point so far."""
+    from .gfwa import minimize_sep_cma
+
+    best: dict[str, Any] = {"f": np.inf, "x": None}
+    trail: list[list[float]] = []
+
+    def tracked(X: np.ndarray) -> np.ndarray:
+        y = f(X)
+        i = int(np.argmin(y))
+        if y[i] < best["f"]:
+            best.update(f=float(y[i]), x=X[i].tolist())
+        trail.append(best["x"])
+        return y
+
+    res = minimize_sep_cma(
+        tracked,
+        x0,
+        budget=int(spec["budget"]),
+        sigma0=float(spec["amplitude"]),
+        popsize=int(spec["sparks"]) + 1,
+        seed=int(spec["seed"]),
+    )
+    return res, [
+        {"generation": r["generation"], "evaluations": r["evaluations"], "best": r["best"],
+         "amplitude": r["amplitude"], "x": trail[k]}
+        for k, r in enumerate(res.history)
+    ]  # fmt: skip
+
+
+def _write_text(path: Path, text: str) -> None:
+    atomic_write(path, lambda p: p.write_text(text))
+
+
+def remeasure_generations(generations: int, points: int) -> list[int]:
+    """``points`` generations spread evenly over 0..generations, both ends included."""
+    if points < 2 or generations < 1:
+        return [0, generations] if generations else [0]
+    return sorted({int(round(v)) for v in np.linspace(0, generations, points)})
+
+
+def evolve(
+    spec: Mapping[str, Any],
+    weights: str | os.PathLike,
+    out: str | os.PathLike,
+    history: str | os.PathLike,
+    summary: str | os.PathLike,
+    checkpoint: str | os.PathLike | None = None,
+    workers: int = 1,
+) -> dict[str, Any]:
+    """Stage 2 (§4.3): optimise the last layer of ``weights``; write RNSE, the curve and a summary.
+
+    ``spec``: ``optimiser`` (gfwa | sep-cma), ``budget`` (evaluations, x0's included),
+    ``amplitude`` (GFWA's initial amplitude, sep-CMA's sigma0), ``sparks`` (GFWA's sparks;
+    sep-CMA's population is sparks + 1, the evaluations of one GFWA generation), ``sigma``
+    (GFWA's guide share), ``seed``; ``world``; the fitness episodes ``fitness`` {seed, maps,
+    runs_per_map}; the fresh re-measurements ``remeasure`` {seed, maps, runs_per_map, points}.
+    ``history`` (CSV) has one row per generation: evaluations, the recorded best (on the
+    fitness episodes), the amplitude and, at the re-measured generations, the incumbent's mI
+    and dI on the fresh episodes.
+    """
+    from .engine import simulate
+    from .nets import load_weights, save_weights
+    from .world import World
+
+    base = load_weights(weights)
+    world = World(**spec["world"])
+    fit = spec["fitness"]
+    f = _Fitness(base, world, int(fit["maps"]), int(fit["runs_per_map"]), int(fit["seed"]), workers)
+    x0 = base.head()
+    ck = Path(checkpoint) if checkpoint is not None else None
+    if spec["optimiser"] == "gfwa":
+        res, gens = _gfwa_run(f, x0, spec, ck)
+    elif spec["optimiser"] == "sep-cma":
+        res, gens = _sep_cma_run(f, x0, spec)
+    else:
+        raise ParameterError(f"optimiser={spec['optimiser']!r} is not known (gfwa, sep-cma)")
+    fresh = spec["remeasure"]
+    at = set(remeasure_generations(len(gens) - 1, int(fresh["points"])))
+    rows = []
+    for g in gens:
+        row = {k: g[k] for k in ("generation", "evaluations", "best", "amplitude")}
+        row["fresh_mI"] = row["fresh_dI"] = np.nan
+        if g["generation"] in at:
+            r = simulate(
+                "mlp",
+                weights=base.with_head(np.asarray(g["x"])),
+                world=world,
+                maps=int(fresh["maps"]),
+                runs_per_map=int(fresh["runs_per_map"]),
+                seed=int(fresh["seed"]),
+                workers=int(workers),
+            )
+            row["fresh_mI"], row["fresh_dI"] = r.mI, r.dI
+        rows.append(row)
+    df = pd.DataFrame(rows)
+    evolved = base.with_head(res.x)
+    save_weights(out, evolved)
+    atomic_write(history, lambda p: df.to_csv(p, index=False))
+    last = df.dropna(subset=["fresh_mI"]).iloc[-1]
+    first = df.dropna(subset=["fresh_mI"]).iloc[0]
+    record = {
+        "optimiser": spec["optimiser"],
+        "evaluations": int(res.nfev),
+        "generations": int(len(gens) - 1),
+        "recorded_start": float(df["best"].iloc[0]),
+        "recorded_best": float(res.fun),
+        "fresh_start_mI": float(first["fresh_mI"]),
+        "fresh_final_mI": float(last["fresh_mI"]),
+        "message": res.message,
+    }
+    write_json(summary, record)
+    if ck is not None:
+        ck.unlink(missing_ok=True)
+    return record

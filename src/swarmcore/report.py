@@ -1,0 +1,175 @@
+"""The report beside the paper (DESIGN.md §5.6): the paper's claims checked one by one.
+
+:func:`claims` reads our published tables and returns one row per claim of the paper: what
+the paper says, what we measured, and whether it is reproduced. :func:`build` runs the
+report notebook (``workflow/notebooks/report.ipynb``) with papermill and renders it to HTML;
+the notebook shows every table and figure and calls :func:`claims`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from .experiments import LABELS
+from .io import atomic_write
+
+#: §5.2: the paper's ordering at 50 robots and 10 targets, best first.
+PAPER_ORDERING = ("pfsms", "tfs", "iges", "arpso", "rpso")
+
+
+def _label(s: str) -> str:
+    return LABELS.get(s, s)
+
+
+def _cell(t: pd.DataFrame, strategy: str, value: int) -> pd.Series | None:
+    d = t[(t["strategy"] == strategy) & (t["value"] == value)]
+    return None if d.empty else d.iloc[0]
+
+
+def claims(tables: Mapping[str, str | os.PathLike]) -> pd.DataFrame:
+    """The paper's claims against our tables (``tables``: published name -> CSV path).
+
+    Columns: claim, paper (what it reports), ours (what we measured), reproduced (True,
+    False, or None where our run lacks what the claim needs).
+    """
+    t = {k: pd.read_csv(v) for k, v in tables.items() if Path(v).is_file()}
+    rows: list[dict[str, Any]] = []
+
+    def add(claim: str, paper: str, ours: str, ok: bool | None) -> None:
+        rows.append({"claim": claim, "paper": paper, "ours": ours, "reproduced": ok})
+
+    if "table4" in t:
+        t4 = t["table4"]
+        have = [s for s in PAPER_ORDERING if _cell(t4, s, 50) is not None]
+        mi = {s: float(_cell(t4, s, 50)["mI"]) for s in have}
+        ours = sorted(have, key=mi.get)
+        add(
+            "Ordering at 50 robots, 10 targets (Table 4)",
+            " < ".join(_label(s) for s in PAPER_ORDERING),
+            " < ".join(f"{_label(s)} {mi[s]:.1f}" for s in ours),
+            ours == [s for s in PAPER_ORDERING if s in have] if len(have) > 1 else None,
+        )
+        for s in sorted(set(t4["strategy"])):
+            d = t4[t4["strategy"] == s].sort_values("value")
+            falls = bool((d["mI"].diff().dropna() < 0).all())
+            add(
+                f"{_label(s)}: mI falls as the population grows (Table 4)",
+                "falls at every step",
+                ", ".join(f"{v}: {m:.1f}" for v, m in zip(d["value"], d["mI"], strict=True)),
+                falls,
+            )
+        for name, lo, hi in (("pfsms", 0.10, 0.10), ("rpso", 0.20, 0.20), ("arpso", 0.2, 0.2),
+                             ("iges", 0.2, 0.2), ("tfs", 0.2, 0.2)):  # fmt: skip
+            d = t4[(t4["strategy"] == name) & t4["paper_mI"].notna()]
+            if d.empty:
+                continue
+            worst = float(d["rel_mI"].abs().max())
+            add(
+                f"{_label(name)}: every cell of Table 4 within {lo:.0%} of the paper",
+                f"{len(d)} cells",
+                f"largest deviation {worst:.1f}%, mean absolute {d['rel_mI'].abs().mean():.1f}%",
+                worst <= 100 * hi,
+            )
+    if "table4" in t and {"rnse", "pfsms"} <= set(t["table4"]["strategy"]):
+        t4 = t["table4"]
+        rel = []
+        for v in sorted(t4["value"].unique()):
+            a, b = _cell(t4, "rnse", v), _cell(t4, "pfsms", v)
+            if a is not None and b is not None:
+                rel.append((v, 100 * (a["mI"] - b["mI"]) / b["mI"]))
+        add(
+            "RNSE close to PFSMS at every population (Table 4; the paper: within about 5%)",
+            "RNSE 154.6 vs PFSMS 148.4 at 50 robots (+4.2%)",
+            ", ".join(f"{v}: {r:+.1f}%" for v, r in rel),
+            all(abs(r) <= 5.0 for _, r in rel) if rel else None,
+        )
+    if "wilcoxon_population" in t:
+        w = t["wilcoxon_population"]
+        d = w[(w["value"] == 50) & (w["strategy"] == "rns") & (w["other"] == "rnse")]
+        if not d.empty:
+            r = d.iloc[0]
+            add(
+                "RNSE better than RNS at 50 robots, significantly (rank-sum, 95%)",
+                "155 vs 159, significant",
+                f"RNSE {r['other_mI']:.1f} vs RNS {r['mI']:.1f}, p = {r['p']:.3g}",
+                bool(r["other_mI"] < r["mI"] and r["p"] < 0.05),
+            )
+    for fig, what in (("fig12", "target"), ("fig15", "collection time")):
+        if fig not in t:
+            continue
+        s = t[fig].dropna(subset=["paper_slope"])
+        ours = list(s.sort_values("slope")["strategy"])
+        paper = list(s.sort_values("paper_slope")["strategy"])
+        add(
+            f"Ranking of the extra mI per added {what} ({fig.replace('fig', 'Fig. ')})",
+            " < ".join(f"{_label(x)} {v:.2f}" for x, v in
+                       zip(paper, s.set_index("strategy").loc[paper, "paper_slope"], strict=True)),
+            " < ".join(f"{_label(x)} {v:.2f}" for x, v in
+                       zip(ours, s.set_index("strategy").loc[ours, "slope"], strict=True)),
+            ours[0] == paper[0] if ours else None,
+        )  # fmt: skip
+    if "table3" in t:
+        t3 = t["table3"].set_index("network")
+        if {"ReLU_SAE", "ReLU_NoSAE"} <= set(t3.index):
+            a, b = t3.loc["ReLU_SAE"], t3.loc["ReLU_NoSAE"]
+            add(
+                "SAE lowers the validation error but not mI (ReLU, Table 3)",
+                "vali 0.39 vs 0.42; mI 182.7 vs 164.2",
+                f"vali {a['vali_error']:.4f} vs {b['vali_error']:.4f}; "
+                f"mI {a['mI']:.1f} vs {b['mI']:.1f}",
+                bool(a["vali_error"] < b["vali_error"] and a["mI"] >= b["mI"]),
+            )
+        if {"SeLU_NoSAE", "ReLU_NoSAE"} <= set(t3.index):
+            a, b = t3.loc["SeLU_NoSAE"], t3.loc["ReLU_NoSAE"]
+            rel = 100 * (a["mI"] - b["mI"]) / b["mI"]
+            add(
+                "ReLU_NoSAE and SeLU_NoSAE simulate alike (Table 3)",
+                "mI 164.2 vs 163.2",
+                f"mI {b['mI']:.1f} vs {a['mI']:.1f} ({rel:+.1f}%)",
+                abs(rel) <= 5.0,
+            )
+    if "fig9" in t and "table4" in t:
+        o, f = t["fig9"], t["table4"]
+        up = []
+        for s in sorted(set(o["strategy"]) & set(f["strategy"])):
+            a, b = _cell(o, s, 50), _cell(f, s, 50)
+            if a is not None and b is not None:
+                up.append((s, float(a["mI"]) - float(b["mI"])))
+        add(
+            "With 100 obstacles, mI a little above the obstacle-free value (Fig. 9, 50 robots)",
+            "a little above for every strategy",
+            ", ".join(f"{_label(s)} {d:+.1f}" for s, d in up),
+            all(d > 0 for _, d in up) if up else None,
+        )
+    return pd.DataFrame(rows, columns=["claim", "paper", "ours", "reproduced"])
+
+
+def build(
+    notebook: str | os.PathLike,
+    parameters: Mapping[str, Any],
+    executed: str | os.PathLike,
+    html: str | os.PathLike,
+) -> None:
+    """Run ``notebook`` with papermill (``parameters`` injected), save it, render it to HTML."""
+    import nbformat
+    import papermill
+    from nbconvert import HTMLExporter
+
+    params = json.loads(json.dumps(dict(parameters)))  # plain JSON values only
+    nb = papermill.execute_notebook(
+        os.fspath(notebook),
+        None,
+        parameters=params,
+        kernel_name="python3",
+        progress_bar=False,
+        cwd=os.getcwd(),
+    )
+    atomic_write(executed, lambda p: nbformat.write(nb, os.fspath(p)))
+    body, _ = HTMLExporter(exclude_input=True, embed_images=True).from_notebook_node(nb)
+    atomic_write(html, lambda p: p.write_text(body))

@@ -1,0 +1,190 @@
+"""The learning stages as artefacts (swarmcore.learning): Table 3, the choice of RNS, evolution."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import torch
+
+from swarmcore import learning
+from swarmcore.nets import FNN, Weights, load_weights, save_weights
+from swarmcore.world import ParameterError, World
+
+
+def write_training(path, net_type, seed, vali=0.1):
+    rec = {
+        "net_type": net_type, "seed": seed, "train_error": vali / 2, "validation_error": vali,
+        "test_error": vali * 1.1, "errors_radians": {"train": 1.0, "validation": 2.0, "test": 3.0},
+        "best_step": 10, "steps": 20, "seconds": 1.5,
+    }  # fmt: skip
+    path.write_text(json.dumps(rec))
+    return path
+
+
+def write_cell(path, iterations, censored=None):
+    n = len(iterations)
+    pd.DataFrame(
+        {"map": range(n), "run": 0, "iterations": iterations,
+         "censored": censored if censored is not None else [False] * n}
+    ).to_csv(path, index=False)  # fmt: skip
+    return path
+
+
+def tiny_weights(seed=0):
+    """A random network whose state output is near 0 (processing): its robots wander at random
+    headings and collect what they come across, so its fitness varies with its last layer."""
+    torch.manual_seed(seed)
+    w = Weights.from_network(FNN("relu"), np.zeros(30), np.ones(30))
+    head = w.head()
+    head[128:256] *= 0.1  # the state row of the output weights (layout of Weights.head)
+    head[-1] = 0.0
+    return w.with_head(head)
+
+
+def test_select_takes_the_lowest_mi_of_the_type_and_the_lower_seed_on_a_tie(tmp_path):
+    runs = [("ReLU_NoSAE", 0, [150, 170]), ("ReLU_NoSAE", 1, [140, 160]),
+            ("ReLU_NoSAE", 2, [160, 140]), ("SeLU_NoSAE", 0, [100, 100])]  # fmt: skip
+    weights, trainings, cells = [], [], []
+    for k, (t, s, its) in enumerate(runs):
+        w = tmp_path / f"w{k}.pt"
+        w.write_bytes(f"weights {k}".encode())
+        weights.append(w)
+        trainings.append(write_training(tmp_path / f"t{k}.json", t, s))
+        cells.append(write_cell(tmp_path / f"c{k}.csv", its))
+    out, summary = tmp_path / "rns.pt", tmp_path / "rns.json"
+    rec = learning.select_network(
+        {"network": "ReLU_NoSAE"}, weights, trainings, cells, out, summary
+    )
+    # seeds 1 and 2 tie at mI 150 (the SeLU network is better but of another type)
+    assert rec["chosen_seed"] == 1 and rec["chosen_mI"] == 150.0
+    assert out.read_bytes() == b"weights 1"
+    assert json.loads(summary.read_text())["chosen_seed"] == 1
+    with pytest.raises(ParameterError, match="no network of type 'ReLU_SAE'"):
+        learning.select_network({"network": "ReLU_SAE"}, weights, trainings, cells, out, summary)
+
+
+def test_table3_averages_each_type_and_puts_the_papers_row_beside(tmp_path):
+    paper = tmp_path / "paper.csv"
+    paper.write_text(
+        "network,activation,sae,train_error,vali_error,test_error,mI,dI\n"
+        "SeLU_NoSAE,selu,false,0.2,0.3,0.3,160,20\nReLU_NoSAE,relu,false,0.2,0.4,0.4,200,40\n"
+    )
+    trainings = [
+        write_training(tmp_path / "a.json", "ReLU_NoSAE", 0, vali=0.1),
+        write_training(tmp_path / "b.json", "ReLU_NoSAE", 1, vali=0.3),
+        write_training(tmp_path / "c.json", "SeLU_NoSAE", 0, vali=0.5),
+    ]
+    cells = [
+        write_cell(tmp_path / "a.csv", [100, 300]),  # mI 200
+        write_cell(tmp_path / "b.csv", [200, 200, 200, 3000], [0, 0, 0, 1]),  # mI 900
+        write_cell(tmp_path / "c.csv", [160, 160]),
+    ]
+    df = learning.network_table(trainings, cells, paper, tmp_path / "t3.csv", tmp_path / "n.csv")
+    assert list(df["network"]) == ["SeLU_NoSAE", "ReLU_NoSAE"]  # the paper's row order
+    relu = df.set_index("network").loc["ReLU_NoSAE"]
+    assert relu["networks"] == 2 and relu["vali_error"] == pytest.approx(0.2)
+    assert relu["mI"] == pytest.approx(550.0) and relu["best_mI"] == 200.0
+    assert relu["censored"] == pytest.approx(0.5) and relu["rel_mI"] == pytest.approx(175.0)
+    assert relu["paper_vali_error"] == 0.4
+    per = pd.read_csv(tmp_path / "n.csv")
+    assert len(per) == 3 and set(per["seed"]) == {0, 1}
+
+
+def test_train_config_refuses_unknown_keys_and_keeps_the_papers_defaults():
+    cfg = learning.train_config({"network": "ReLU_NoSAE/0", "net_type": "ReLU_NoSAE", "seed": 3})
+    assert cfg.seed == 3 and cfg.batch == 500 and cfg.max_steps == 1_000_000
+    with pytest.raises(ParameterError, match="unknown key 'lr'"):
+        learning.train_config({"net_type": "ReLU_NoSAE", "lr": 1e-3})
+
+
+def test_remeasured_generations_include_both_ends():
+    assert learning.remeasure_generations(20, 5) == [0, 5, 10, 15, 20]
+    assert learning.remeasure_generations(2, 5) == [0, 1, 2]
+    assert learning.remeasure_generations(3, 2) == [0, 3]
+
+
+#: A small map, so that wandering robots find targets within a few dozen iterations.
+WORLD = {"size": 120.0, "robots": 8, "targets": 3, "collect": 1, "obstacles": 0, "max_iters": 80}
+
+
+def test_fitness_does_not_depend_on_the_workers():
+    w = tiny_weights()
+    x = w.head()
+    X = x + np.random.default_rng(0).uniform(-0.01, 0.01, (5, x.size))
+    one = learning._Fitness(w, World(**WORLD), 2, 2, 5, workers=1)(X)
+    two = learning._Fitness(w, World(**WORLD), 2, 2, 5, workers=2)(X)
+    assert np.array_equal(one, two) and one.shape == (5,) and len(set(one)) > 1
+
+
+def spec(optimiser="gfwa", generations=3):
+    return {
+        "optimiser": optimiser, "budget": 1 + generations * 5, "amplitude": 0.01, "sparks": 4,
+        "sigma": 0.25, "seed": 7, "world": WORLD,
+        "fitness": {"seed": 2, "maps": 1, "runs_per_map": 2},
+        "remeasure": {"seed": 0, "maps": 1, "runs_per_map": 2, "points": 2},
+    }  # fmt: skip
+
+
+class Killed(RuntimeError):
+    pass
+
+
+def test_a_killed_evolution_resumes_to_the_same_rnse(tmp_path, monkeypatch):
+    src = save_weights(tmp_path / "rns.pt", tiny_weights(1))
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    rec = learning.evolve(
+        spec(), src, ref / "w.pt", ref / "h.csv", ref / "s.json", checkpoint=ref / "ck.json"
+    )
+    assert not (ref / "ck.json").exists()  # removed once the outputs are written
+    assert rec["evaluations"] == 16 and rec["generations"] == 3
+
+    run = tmp_path / "run"
+    run.mkdir()
+    real = learning._Fitness.__call__
+    calls = {"n": 0}
+
+    def dies_at_the_fifth_call(self, X):
+        calls["n"] += 1
+        if calls["n"] == 5:  # in generation 2, between its sparks and its guiding spark
+            raise Killed
+        return real(self, X)
+
+    monkeypatch.setattr(learning._Fitness, "__call__", dies_at_the_fifth_call)
+    args = (spec(), src, run / "w.pt", run / "h.csv", run / "s.json")
+    with pytest.raises(Killed):
+        learning.evolve(*args, checkpoint=run / "ck.json")
+    assert (run / "ck.json").exists() and not (run / "w.pt").exists()
+    state = json.loads((run / "ck.json").read_text())
+    assert state["gfwa"]["evaluations"] == 1 + 5 + 4 and len(state["incumbents"]) == 2
+    monkeypatch.setattr(learning._Fitness, "__call__", real)
+    learning.evolve(*args, checkpoint=run / "ck.json")
+    assert np.array_equal(load_weights(run / "w.pt").head(), load_weights(ref / "w.pt").head())
+    assert (run / "h.csv").read_bytes() == (ref / "h.csv").read_bytes()
+
+
+def test_evolution_history_has_the_fresh_remeasurements_and_never_reports_the_recorded_best(
+    tmp_path,
+):
+    src = save_weights(tmp_path / "rns.pt", tiny_weights(2))
+    for opt in ("gfwa", "sep-cma"):
+        rec = learning.evolve(
+            spec(opt), src, tmp_path / "w.pt", tmp_path / "h.csv", tmp_path / "s.json"
+        )
+        h = pd.read_csv(tmp_path / "h.csv")
+        assert list(h["generation"]) == [0, 1, 2, 3]
+        assert h["best"].is_monotonic_decreasing  # the incumbent's recorded value
+        fresh = h.dropna(subset=["fresh_mI"])
+        assert list(fresh["generation"]) == [0, 3]
+        assert rec["fresh_final_mI"] == fresh["fresh_mI"].iloc[-1]
+        # the saved network is the incumbent of the last generation
+        final = load_weights(tmp_path / "w.pt")
+        fit = learning._Fitness(final, World(**WORLD), 1, 2, 2, workers=1)
+        assert fit(final.head()[None, :])[0] == pytest.approx(rec["recorded_best"])
+    with pytest.raises(ParameterError, match="optimiser='cma'"):
+        learning.evolve(
+            spec("cma"), src, tmp_path / "w.pt", tmp_path / "h.csv", tmp_path / "s.json"
+        )
