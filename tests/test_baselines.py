@@ -56,12 +56,16 @@ from swarmcore.strategies.common import (
     PROCESSING,
     SEARCH,
     fast_atan2,
+    heading_of,
     least_crowded_heading,
     neighbour_fitness_sum,
     neighbour_offset_sum,
     random_direction,
     target_rule,
+    target_rule_args,
     triangulate,
+    wrap_heading,
+    wrap_select,
 )
 from swarmcore.world import World, make_map
 
@@ -146,6 +150,40 @@ def test_fast_atan2_and_random_direction(rng):
         assert random_direction(u) == pytest.approx(_dir(u), abs=1e-15)
     ux, uy = random_direction(0.9999999999)
     assert ux * ux + uy * uy == pytest.approx(1.0)
+
+
+def test_branch_free_heading_is_bit_identical(rng):
+    """heading_of / wrap_select (the vectorised kernels' headings) against the branchy ones."""
+    n = 20000
+    ys = [rng.normal(0, 5, n), rng.uniform(-1, 1, n) * 10.0 ** rng.integers(-300, 300, n)]
+    xs = [rng.normal(0, 5, n), rng.uniform(-1, 1, n) * 10.0 ** rng.integers(-300, 300, n)]
+    y = rng.normal(0, 1, n)  # on and next to the octant boundary |y| = |x|, and tan(pi/8)
+    ys += [y, y]
+    xs += [y * (1 + rng.integers(-2, 3, n) * 2.0**-52) * rng.choice([-1, 1], n),
+           y / 0.41421356237309503 * (1 + rng.integers(-2, 3, n) * 2.0**-52)]  # fmt: skip
+    special = [0.0, -0.0, 1.0, -1.0, 0.41421356237309503, 5.0, -5.0, 1e-310, -1e-310, 1e300]
+    sy, sx = np.meshgrid(special, special)
+    ys.append(sy.ravel())
+    xs.append(sx.ravel())
+    for yv, xv in zip(ys, xs, strict=True):
+        for a, b in zip(yv, xv, strict=True):
+            want = wrap_heading(fast_atan2(a, b))
+            got = heading_of(a, b)
+            assert np.float64(got).tobytes() == np.float64(want).tobytes(), (a, b)
+    for a in np.concatenate([rng.uniform(-20, 20, n), [math.pi, -math.pi, 0.0, -0.0, 2 * math.pi]]):
+        assert np.float64(wrap_select(a)).tobytes() == np.float64(wrap_heading(a)).tobytes(), a
+
+
+def test_target_rule_args_is_target_rule(rng):
+    for _ in range(5000):
+        found = float(rng.integers(0, 2))
+        tgx, tgy = rng.normal(0, 20, 2) * rng.integers(0, 2, 2)
+        vx, vy = rng.normal(0, 3, 2) * rng.integers(0, 2, 2)
+        mode, h = target_rule(found, tgx, tgy, vx, vy, 20.0)
+        mode2, ay, ax = target_rule_args(found, tgx, tgy, vx, vy, 20.0)
+        assert mode2 == mode
+        if mode != NO_TARGET:
+            assert heading_of(ay, ax) == h
 
 
 def test_target_rule():

@@ -1,10 +1,11 @@
 """The sensing kernel against the plain-Python twin of Table 1, on random worlds."""
 
+import numba as nb
 import numpy as np
 import pytest
 from reference import features
 
-from swarmcore.sensing import N_FEATURES, sense
+from swarmcore.sensing import N_FEATURES, fitness_and_target, fitness_and_targets, sense
 
 MEM = 10
 
@@ -132,3 +133,116 @@ def test_inactive_episodes_are_left_untouched():
     feat, _, _ = run_kernel(w, active=np.array([True, False]))
     assert np.isfinite(feat[0]).all()
     assert np.isnan(feat[1]).all()
+
+
+# --- the neighbour search and the per-episode fitness pass against brute force -------------
+
+
+def _brute_neighbourhood(x, y, fit, seen, i, r=20.0):
+    """Dims 7-11 and 20-25 plus the reporter of robot i, by looking at every other robot.
+
+    The same squared distance as the kernel (dx * dx + dy * dy <= r * r), the tie rules of
+    the module docstring: best = max fitness, then nearest, then lowest index; worst = min
+    fitness, then nearest, then lowest index; reporter = nearest perceiving, then lowest index.
+    """
+    nb = []
+    for j in range(len(x)):
+        dx = x[j] - x[i]
+        dy = y[j] - y[i]
+        d2 = dx * dx + dy * dy
+        if j != i and d2 <= r * r:
+            nb.append((j, dx, dy, d2))
+    sectors = [0, 0, 0, 0]  # up, down, left, right
+    for _, dx, dy, _ in nb:
+        if dy > abs(dx):
+            sectors[0] += 1
+        elif -dy > abs(dx):
+            sectors[1] += 1
+        elif dx >= 0.0:
+            sectors[3] += 1
+        else:
+            sectors[2] += 1
+    best = min(nb, key=lambda t: (-fit[t[0]], t[3], t[0]))[0] if nb else -1
+    worst = min(nb, key=lambda t: (fit[t[0]], t[3], t[0]))[0] if nb else -1
+    rep = [t for t in nb if seen[t[0]] >= 0]
+    reporter = min(rep, key=lambda t: (t[3], t[0]))[0] if rep else -1
+    return len(nb), sectors, best, worst, reporter
+
+
+def _tricky_world(rng, n_rob, spread):
+    """Clusters, coincident robots, robots at exactly r (and just inside and outside) from
+    others, equal distances in several directions, robots on the map's edges."""
+    w = random_worlds(rng, n_ep=1, n_rob=n_rob)
+    x = rng.uniform(0, spread, n_rob)
+    y = rng.uniform(0, spread, n_rob)
+    x[:8] = [500.0, 520.0, 480.0, 500.0, 500.0, 512.0, 500.0, 500.0]  # around robot 0:
+    y[:8] = [500.0, 500.0, 500.0, 520.0, 480.0, 516.0, 500.0, 479.99999999999994]
+    # 1-5 at exactly 20 (5: 12-16-20), 6 coincident, 7 just outside
+    x[8:12] = [0.0, 0.0, 20.0, 1000.0]  # on the edges, 8-10 exactly 20 apart
+    y[8:12] = [0.0, 20.0, 0.0, 1000.0]
+    k = n_rob // 2
+    x[12:k] = 700.0 + rng.integers(-4, 5, k - 12) * 5.0  # a lattice: many equal distances
+    y[12:k] = 300.0 + rng.integers(-4, 5, k - 12) * 5.0
+    w["x"], w["y"] = x[None, :], y[None, :]
+    # targets over the clusters so that fitness varies and ties in fitness are common
+    w["tx"][0, :3] = [505.0, 690.0, 10.0]
+    w["ty"][0, :3] = [495.0, 310.0, 5.0]
+    w["alive"][0, :3] = True
+    return w
+
+
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("n_rob, spread", [(40, 1000.0), (60, 120.0), (200, 1000.0), (24, 30.0)])
+def test_neighbour_search_equals_brute_force(seed, n_rob, spread):
+    w = _tricky_world(np.random.default_rng(seed), n_rob, spread)
+    feat, fit, seen = run_kernel(w)
+    x, y = w["x"][0], w["y"][0]
+    for i in range(n_rob):
+        cnt, sectors, best, worst, reporter = _brute_neighbourhood(x, y, fit[0], seen[0], i)
+        f = feat[0, i]
+        assert f[7] == cnt and list(f[8:12]) == sectors, i
+        if cnt:
+            assert tuple(f[20:23]) == (x[best] - x[i], y[best] - y[i], fit[0, best]), i
+            assert tuple(f[23:26]) == (x[worst] - x[i], y[worst] - y[i], fit[0, worst]), i
+        else:
+            assert not f[20:26].any()
+        tgt = seen[0, i] if seen[0, i] >= 0 else (seen[0, reporter] if reporter >= 0 else -1)
+        assert f[4] == (1.0 if tgt >= 0 else 0.0), i
+        if tgt >= 0:
+            assert (f[5], f[6]) == (w["tx"][0, tgt] - x[i], w["ty"][0, tgt] - y[i]), i
+    if seed == 0 and n_rob == 40:  # the hand-placed cases came out as intended
+        assert feat[0, 0, 7] == 6 and list(feat[0, 0, 8:12]) == [2, 1, 1, 2]
+
+
+def test_fitness_pass_equals_the_pointwise_function(rng):
+    n, m = 500, 8
+    tx = rng.uniform(0, 1000, m)
+    ty = rng.uniform(0, 1000, m)
+    tx[:2], ty[:2] = [400.0, 430.0], [300.0, 300.0]  # 30 apart: points equidistant to both
+    alive = np.ones(m, dtype=np.bool_)
+    alive[5] = False
+    x = rng.uniform(0, 1000, n)
+    y = rng.uniform(0, 1000, n)
+    ang = rng.uniform(-np.pi, np.pi, 100)
+    rad = rng.choice(np.array([0.0, 5.0, 15.0, 20.0, 25.0, 195.0, 200.0]), 100)
+    x[:100] = tx[0] + rad * np.cos(ang)  # on ring edges, at r_t, at the field's edge
+    y[:100] = ty[0] + rad * np.sin(ang)
+    x[100:120] = tx[0] + 15.0  # equidistant from targets 0 and 1 (nearer: the lower index)
+    y[100:120] = ty[0] + rng.integers(-10, 11, 20)
+    x[120:130] = tx[0] + [0.0, 20.0, -20.0, 12.0, 16.0, 0.0, 0.0, 200.0, -200.0, 120.0]
+    y[120:130] = ty[0] + [20.0, 0.0, 0.0, 16.0, 12.0, -20.0, 0.0, 0.0, 0.0, 160.0]
+    x[130:140] = tx[5]  # on a collected target
+    y[130:140] = ty[5]
+    fit = np.empty(n)
+    seen = np.empty(n, dtype=np.int64)
+    scratch = np.empty(n)
+    _fitness_pass(x, y, tx, ty, alive, fit, seen, scratch)
+    for i in range(n):
+        f1, s1 = fitness_and_target(x[i], y[i], tx, ty, alive, 5.0, 40.0, 20.0)
+        assert (fit[i], seen[i]) == (f1, s1), i
+    assert (seen[100:120] == 0).all() and (seen >= 0).sum() > 20
+
+
+@nb.njit(cache=False)
+def _fitness_pass(x, y, tx, ty, alive, fit, seen, scratch):
+    fitness_and_targets(x, y, tx, ty, alive, 5.0, 40.0, 20.0, fit, seen, scratch)

@@ -133,6 +133,19 @@ def target_rule(found, tgt_x, tgt_y, vx, vy, target_radius):
     return GO_TO_TARGET, wrap_heading(fast_atan2(tgt_y, tgt_x))
 
 
+@nb.njit(inline="always", cache=True)
+def target_rule_args(found, tgt_x, tgt_y, vx, vy, target_radius):
+    """:func:`target_rule` with the heading left for later: returns ``(mode, y, x)`` with
+    the heading ``heading_of(y, x)``, so that a kernel can compute all headings in one
+    vectorised loop. (For COLLECT at rest, (0, 0) gives heading 0, as in target_rule.)
+    """
+    if found == 0.0:
+        return NO_TARGET, 0.0, 0.0
+    if tgt_x * tgt_x + tgt_y * tgt_y <= target_radius * target_radius:
+        return COLLECT, vy, vx
+    return GO_TO_TARGET, tgt_y, tgt_x
+
+
 #: Offsets are summed as integer multiples of 2**-20 (see :func:`neighbour_offset_sum`).
 OFFSET_QUANTUM = 1.0 / 1048576.0
 
@@ -235,6 +248,56 @@ def fast_atan2(y, x):
     if y < 0.0:
         a = -a
     return a
+
+
+@nb.njit(inline="always", cache=True)
+def heading_of(y, x):
+    """``wrap_heading(fast_atan2(y, x))``, bit for bit, with selects instead of branches.
+
+    The same operations on the same values, every alternative computed and one selected,
+    so that a loop over robots calling it vectorises (the branches of :func:`fast_atan2`,
+    :func:`_atan_01` and :func:`wrap_heading` depend on the data and mispredict). The
+    floor is ``np.floor``, equal to ``math.floor`` for every heading-sized value. Kernels
+    that want the loop vectorised compile with ``error_model="numpy"``, which drops the
+    division-by-zero checks (no division here can be by zero).
+    """
+    ax = abs(x)
+    ay = abs(y)
+    low = ay <= ax
+    num = ay if low else ax
+    den = ax if low else ay
+    den = 1.0 if den == 0.0 else den  # (0, 0): any finite t, the result is selected below
+    t = num / den
+    # _atan_01(t)
+    far = t > _TAN_PI_8
+    t = (t - 1.0) / (t + 1.0) if far else t
+    base = 0.25 * math.pi if far else 0.0
+    z = t * t
+    p = _ATAN_P[9]
+    p = p * z + _ATAN_P[8]
+    p = p * z + _ATAN_P[7]
+    p = p * z + _ATAN_P[6]
+    p = p * z + _ATAN_P[5]
+    p = p * z + _ATAN_P[4]
+    p = p * z + _ATAN_P[3]
+    p = p * z + _ATAN_P[2]
+    p = p * z + _ATAN_P[1]
+    p = p * z + _ATAN_P[0]
+    r = base + t * p
+    # fast_atan2's octant and sign rules
+    a = r if low else 0.5 * math.pi - r
+    a = math.pi - a if x < 0.0 else a
+    a = -a if y < 0.0 else a
+    a = 0.0 if (ax == 0.0) & (ay == 0.0) else a
+    return wrap_select(a)
+
+
+@nb.njit(inline="always", cache=True)
+def wrap_select(a):
+    """``wrap_heading(a)``, bit for bit, with a select instead of a branch (see
+    :func:`heading_of`)."""
+    a = a - TWO_PI * np.floor((a + math.pi) / TWO_PI)
+    return a + TWO_PI if a <= -math.pi else a
 
 
 #: Random directions are drawn from this many evenly spaced unit vectors (0.09 degrees apart),

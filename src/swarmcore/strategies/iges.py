@@ -48,6 +48,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numba as nb
+import numpy as np
 
 from ..rng import robot_stream, uniform_at
 from ..sensing import (
@@ -75,11 +76,11 @@ from .common import (
     PROCESSING,
     SEARCH,
     TWO_PI,
-    fast_atan2,
+    heading_of,
     neighbour_offset_sum,
     random_direction,
-    target_rule,
-    wrap_heading,
+    target_rule_args,
+    wrap_select,
 )
 
 if TYPE_CHECKING:
@@ -118,42 +119,58 @@ def _unit(x, y):
     return x / n, y / n, True
 
 
-@nb.njit(cache=True)
+@nb.njit(error_model="numpy", cache=True)
 def decide_all(
     feat, x, y, fit, keys, active, it, size, inertia, noise, sense_radius, target_radius,
     speed, out_heading, out_state, out_speed,
 ):  # fmt: skip
-    """IGES for every robot of every live episode (see the module docstring)."""
+    """IGES for every robot of every live episode (see the module docstring).
+
+    Per episode three loops: the random numbers of every robot, the rules robot by robot
+    (which leave each heading as the arguments of :func:`common.heading_of`), then the
+    headings; the first and the last have no branches and vectorise.
+    """
     n_ep, n_rob = fit.shape
     r2max = sense_radius * sense_radius
+    ra = np.empty(n_rob)
+    rh = np.empty(n_rob)
+    hy = np.empty(n_rob)
+    hx = np.empty(n_rob)
+    at_rest = np.empty(n_rob, dtype=np.bool_)
     for e in range(n_ep):
         if not active[e]:
             continue
         xe = x[e]
         ye = y[e]
         fe = fit[e]
+        key = keys[e]
+        for i in range(n_rob):
+            base = robot_stream(key, it, i)
+            ra[i] = uniform_at(base, SLOT_NOISE)
+            rh[i] = uniform_at(base, SLOT_HEADING)
         for i in range(n_rob):
             f = feat[e, i]
             out_speed[e, i] = speed
-            mode, hd = target_rule(
+            at_rest[i] = False
+            mode, ty, tx = target_rule_args(
                 f[F_FOUND], f[F_TGT_X], f[F_TGT_Y], f[F_VX], f[F_VY], target_radius
             )
             if mode == COLLECT or mode == GO_TO_TARGET:
-                out_heading[e, i] = hd
+                hy[i] = ty
+                hx[i] = tx
                 out_state[e, i] = PROCESSING
                 continue
-            base = robot_stream(keys[e], it, i)
             vx, vy, moving = _unit(f[F_VX], f[F_VY])
             if not moving:
-                vx, vy = random_direction(uniform_at(base, SLOT_HEADING))
+                vx, vy = random_direction(rh[i])
             case = sub_strategy(f[F_NB], size, f[F_FIT], f[F_NBEST_F], f[F_NWORST_F])
             dx = vx
             dy = vy
             if case == LONE:
                 if f[F_HIST_N] > 0.0 and f[F_HBEST_F] != f[F_HWORST_F]:
-                    hx, hy, ok = _unit(f[F_HBEST_X] - f[F_HWORST_X], f[F_HBEST_Y] - f[F_HWORST_Y])
-                    dx += hx
-                    dy += hy
+                    lx, ly, ok = _unit(f[F_HBEST_X] - f[F_HWORST_X], f[F_HBEST_Y] - f[F_HWORST_Y])
+                    dx += lx
+                    dy += ly
             else:
                 # Centre of the group (which includes i itself, at offset 0), or of its
                 # members with the group's highest fitness, as offsets from robot i.
@@ -167,15 +184,17 @@ def decide_all(
                 if ok:
                     dx = ux
                     dy = uy
-            ra = uniform_at(base, SLOT_NOISE)
-            nx, ny = random_direction(ra)
-            hx = inertia * vx + dx + noise * nx
-            hy = inertia * vy + dy + noise * ny
-            if hx == 0.0 and hy == 0.0:
-                out_heading[e, i] = wrap_heading(TWO_PI * ra)
-            else:
-                out_heading[e, i] = wrap_heading(fast_atan2(hy, hx))
+            nx, ny = random_direction(ra[i])
+            gx = inertia * vx + dx + noise * nx
+            gy = inertia * vy + dy + noise * ny
+            at_rest[i] = gx == 0.0 and gy == 0.0
+            hy[i] = gy
+            hx[i] = gx
             out_state[e, i] = SEARCH
+        for i in range(n_rob):
+            h_rand = wrap_select(TWO_PI * ra[i])
+            h_g = heading_of(hy[i], hx[i])
+            out_heading[e, i] = h_rand if at_rest[i] else h_g
 
 
 @dataclass

@@ -42,7 +42,8 @@ here):
   the robot's speed, so the random term is at most c3 S = 0.5 long (larger S did not help:
   20 changed little and 150 made mI 70 % worse).
 * a robot whose v is exactly zero (all terms cancel) takes a random heading; headings come
-  from :func:`common.fast_atan2` (libm's atan2 cost as much as the rest of the update).
+  from :func:`common.fast_atan2` (libm's atan2 cost as much as the rest of the update),
+  computed by its branch-free twin :func:`common.heading_of` in a vectorised loop.
 * the target rules of every strategy come first (:func:`common.target_rule`).
 
 Random numbers: stream slots 8 (r1, x axis), 12 (r1, y axis), 9 (r2, x), 13 (r2, y),
@@ -77,11 +78,11 @@ from .common import (
     PROCESSING,
     SEARCH,
     TWO_PI,
-    fast_atan2,
+    heading_of,
     neighbour_fitness_sum,
     random_direction,
-    target_rule,
-    wrap_heading,
+    target_rule_args,
+    wrap_select,
 )
 
 SLOT_R1 = 8
@@ -134,7 +135,7 @@ def velocity(f, w, c1, c2, c3, r1x, r1y, r2x, r2y, r3, rvx, rvy):
     return vx, vy
 
 
-@nb.njit(cache=True)
+@nb.njit(error_model="numpy", cache=True)
 def decide_all(
     feat, fit, x, y, keys, active, it,
     w, c1, c2, c3, rscale, per_axis, adaptive, w_ini, alpha, beta, pb_prev,
@@ -145,17 +146,41 @@ def decide_all(
 
     ``pb_prev`` (E, N) is A-RPSO's memory of each robot's previous best remembered fitness;
     it is updated in place (RPSO passes any array, which is not touched).
+
+    Per episode three loops: the random numbers of every robot, the rules robot by robot
+    (which leave each heading as the arguments of :func:`common.heading_of`), then the
+    headings; the first and the last have no branches and vectorise. The numbers are those
+    of one loop doing it all (a robot's random numbers do not depend on whether it uses them).
     """
     n_ep, n_rob = fit.shape
     r2max = sense_radius * sense_radius
+    r1x = np.empty(n_rob)
+    r1y = np.empty(n_rob)
+    r2x = np.empty(n_rob)
+    r2y = np.empty(n_rob)
+    r3 = np.empty(n_rob)
+    ra = np.empty(n_rob)
+    hy = np.empty(n_rob)
+    hx = np.empty(n_rob)
+    at_rest = np.empty(n_rob, dtype=np.bool_)
     for e in range(n_ep):
         if not active[e]:
             continue
         xe = x[e]
         ye = y[e]
         fe = fit[e]
+        key = keys[e]
+        for i in range(n_rob):
+            base = robot_stream(key, it, i)
+            r1x[i] = uniform_at(base, SLOT_R1)
+            r2x[i] = uniform_at(base, SLOT_R2)
+            r3[i] = uniform_at(base, SLOT_R3)
+            ra[i] = uniform_at(base, SLOT_ANGLE)
+            r1y[i] = uniform_at(base, SLOT_R1Y)
+            r2y[i] = uniform_at(base, SLOT_R2Y)
         for i in range(n_rob):
             f = feat[e, i]
+            at_rest[i] = False
             if adaptive:
                 # Evolutionary speed: this iteration's best remembered fitness against the
                 # last one; the memory is updated for every robot, collecting or not.
@@ -164,12 +189,13 @@ def decide_all(
                     pb_now = f[F_HBEST_F]
                 h = evolution_speed(pb_prev[e, i], pb_now)
                 pb_prev[e, i] = pb_now
-            mode, hd = target_rule(
+            mode, ty, tx = target_rule_args(
                 f[F_FOUND], f[F_TGT_X], f[F_TGT_Y], f[F_VX], f[F_VY], target_radius
             )
             out_speed[e, i] = speed
             if mode == COLLECT or mode == GO_TO_TARGET:
-                out_heading[e, i] = hd
+                hy[i] = ty
+                hx[i] = tx
                 out_state[e, i] = PROCESSING
                 continue
             wi = w
@@ -183,26 +209,26 @@ def decide_all(
                     tot = neighbour_fitness_sum(xe, ye, fe, i, r2max)
                     s = aggregation_degree(f_best, tot / (f[F_NB] + 1.0))
                 wi = adaptive_inertia(w_ini, alpha, beta, h, s)
-            base = robot_stream(keys[e], it, i)
-            r1x = uniform_at(base, SLOT_R1)
-            r2x = uniform_at(base, SLOT_R2)
-            r3 = uniform_at(base, SLOT_R3)
-            ra = uniform_at(base, SLOT_ANGLE)
-            if per_axis:
-                r1y = uniform_at(base, SLOT_R1Y)
-                r2y = uniform_at(base, SLOT_R2Y)
-            else:
-                r1y = r1x
-                r2y = r2x
-            ux, uy = random_direction(ra)
+            ux, uy = random_direction(ra[i])
             rvx = rscale * ux
             rvy = rscale * uy
-            vx, vy = velocity(f, wi, c1, c2, c3, r1x, r1y, r2x, r2y, r3, rvx, rvy)
-            if vx == 0.0 and vy == 0.0:
-                out_heading[e, i] = wrap_heading(TWO_PI * ra)
+            if per_axis:
+                vx, vy = velocity(
+                    f, wi, c1, c2, c3, r1x[i], r1y[i], r2x[i], r2y[i], r3[i], rvx, rvy
+                )
             else:
-                out_heading[e, i] = wrap_heading(fast_atan2(vy, vx))
+                vx, vy = velocity(
+                    f, wi, c1, c2, c3, r1x[i], r1x[i], r2x[i], r2x[i], r3[i], rvx, rvy
+                )
+            # A robot whose v is exactly zero takes a random heading.
+            at_rest[i] = vx == 0.0 and vy == 0.0
+            hy[i] = vy
+            hx[i] = vx
             out_state[e, i] = SEARCH
+        for i in range(n_rob):
+            h_rand = wrap_select(TWO_PI * ra[i])
+            h_v = heading_of(hy[i], hx[i])
+            out_heading[e, i] = h_rand if at_rest[i] else h_v
 
 
 def dummy_memory(n_ep: int, n_rob: int) -> np.ndarray:
