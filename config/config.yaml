@@ -6,9 +6,9 @@
 # Base seed of every map and run (swarmcore.rng); all strategies and settings share the maps.
 seed: 0
 # Strategies in the sweeps, by swarmcore id (swarmcore.strategies.REGISTRY); each adds its
-# column to Tables 4-6 and its curve to the figures. The paper's: rpso, arpso, iges, tfs, pfsms,
-# rns, rnse (rns and rnse need the train and evolve stages).
-strategies: [pfsms, rpso, arpso, iges, tfs]
+# column to Tables 4-6 and its curve to the figures. The paper's seven: rns is the network
+# chosen in stage 1 (select), rnse its evolution in stage 2 (the first of evolve.optimisers).
+strategies: [pfsms, rpso, arpso, iges, tfs, rns, rnse]
 # Per-strategy parameter overrides, e.g. {pfsms: {p_ini: 0.9997}}; the strategy's defaults otherwise.
 strategy_params: {}
 # Episodes per sweep cell: maps x runs_per_map (paper §4.3.2: 40 maps x 25 runs).
@@ -48,8 +48,13 @@ train:
   networks: 2
   threads: 1
   # swarmcore.nets.TrainConfig fields; the paper runs up to 1e6 steps (config/paper.yaml).
+  # At this budget Eq. 3's decay is scaled to max_steps / 8, so the rate anneals to ~1e-6 as
+  # it does over the paper's 1e6 steps, and the heading error is the wrapped angle: measured
+  # in swarmcore/nets.py's docstring (the plain error's cut at +-pi bends the robots).
   config:
-    max_steps: 30000
+    max_steps: 20000
+    lr_decay: 2500
+    heading_error: wrapped
     eval_every: 1000
     sae_steps: 2000
 # Episodes per network for Table 3 and the choice of RNS (the paper: 3000).

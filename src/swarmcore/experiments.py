@@ -792,7 +792,6 @@ def _plan_report(
     p: Plan,
     code: Mapping[str, str],
     root: str,
-    paper_dir: Path,
     repo: Path,
 ) -> store.Artefact:
     """The report (DESIGN.md §5.6): every published table and figure, and the claims."""
@@ -1049,7 +1048,7 @@ def plan(
                 root=root,
             )
         )
-    p.report = _plan_report(config, st, p, code, root, paper_dir, repo)
+    p.report = _plan_report(config, st, p, code, root, repo)
     for target, (tabs, figs) in TARGETS.items():
         if f"wilcoxon_{wilcoxon.get(target)}" in p.tables:  # with RNS or RNSE among the strategies
             tabs = [*tabs, f"wilcoxon_{wilcoxon[target]}"]
