@@ -48,12 +48,13 @@ train:
   networks: 2
   threads: 1
   # swarmcore.nets.TrainConfig fields; the paper runs up to 1e6 steps (config/paper.yaml).
-  # At this budget Eq. 3's decay is scaled to max_steps / 8, so the rate anneals to ~1e-6 as
-  # it does over the paper's 1e6 steps, and the heading error is the wrapped angle: measured
-  # in swarmcore/nets.py's docstring (the plain error's cut at +-pi bends the robots).
+  # At this budget Eq. 3's decay is scaled to max_steps / 4, so the rate anneals towards its
+  # minimum within the run as it does over the paper's 1e6 steps, and the heading error is the
+  # wrapped angle: measured in swarmcore/nets.py's docstring (the plain error's cut at +-pi
+  # bends the robots; /4 beat /8 and /3).
   config:
-    max_steps: 20000
-    lr_decay: 2500
+    max_steps: 30000
+    lr_decay: 7500
     heading_error: wrapped
     eval_every: 1000
     sae_steps: 2000

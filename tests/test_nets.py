@@ -269,3 +269,55 @@ def test_wrapped_heading_error_is_the_angular_difference():
     assert torch.allclose(wrapped, torch.tensor([[-0.02, 0.2], [-1.0, -1.0]]), atol=1e-6)
     with pytest.raises(ValueError, match="heading_error"):
         TrainConfig(heading_error="circular")
+
+
+def test_learning_rate_with_the_decay_scaled_to_the_budget():
+    # The default scale's recipe: lr_decay = max_steps / 8 (30k steps -> 3750).
+    assert learning_rate(0, decay=3750) == pytest.approx(3e-3)
+    assert learning_rate(3750, decay=3750) == pytest.approx(1e-6 + 2.999e-3 / math.e)
+    assert learning_rate(15_000, decay=3750) == pytest.approx(1e-6 + 2.999e-3 * math.exp(-4))
+    assert learning_rate(30_000, decay=3750) == pytest.approx(2.006052e-6, rel=1e-6)
+    # the paper's decay stays near lr_max over such a budget
+    assert learning_rate(30_000) == pytest.approx(2.22271e-3, rel=1e-5)
+
+
+def test_training_follows_the_configured_decay(toy, tmp_path):
+    # lr_min 0 and a vanishing decay: only the first step (count 0, lr = lr_max) moves the
+    # weights, so 1 step and 25 steps end on the same network; with the paper's decay not.
+    frozen = dict(lr_min=0.0, lr_decay=1e-9, eval_every=1000)
+    train(toy, TrainConfig(max_steps=1, **frozen), out=tmp_path / "one.pt")
+    train(toy, TrainConfig(max_steps=25, **frozen), out=tmp_path / "many.pt")
+    train(toy, TrainConfig(max_steps=25, eval_every=1000), out=tmp_path / "paper.pt")
+    one, many, paper = (load_weights(tmp_path / f"{k}.pt") for k in ("one", "many", "paper"))
+    assert _same(one, many)
+    assert not _same(one, paper)
+
+
+def test_wrapped_heading_error_in_radians():
+    from swarmcore.nets import _difference
+
+    pred = torch.tensor([[3.0, 0.0], [-3.1, 1.0], [0.5, -1.0], [math.pi, 0.0]])
+    y = torch.tensor([[-3.0, 0.0], [3.1, 0.0], [0.2, -1.0], [-math.pi, 0.0]])
+    d = _difference(pred, y, 2.0 * math.pi)  # heading_scale 1: the period is 2 pi
+    want = [[6.0 - 2 * math.pi, 0.0], [2 * math.pi - 6.2, 1.0], [0.3, 0.0], [0.0, 0.0]]
+    assert torch.allclose(d, torch.tensor(want), atol=1e-5)
+
+
+def test_wrapped_errors_match_the_policy_headings(toy, tmp_path):
+    """The reported heading error with heading_error="wrapped" is the angular error of the
+    decisions the mlp strategy takes (Policy wraps the heading into (-pi, pi])."""
+    from swarmcore.nets import Policy
+
+    res = train(
+        toy, TrainConfig(max_steps=30, eval_every=10, heading_error="wrapped"),
+        out=tmp_path / "w.pt",
+    )  # fmt: skip
+    heading, _ = Policy(load_weights(tmp_path / "w.pt")).decide(
+        toy.validation.features.astype(np.float64)
+    )
+    d = np.angle(np.exp(1j * (heading - toy.validation.heading.astype(np.float64))))
+    want = float(np.mean((d / np.pi) ** 2))
+    assert res.per_output["validation"][0] == pytest.approx(want, rel=1e-4)
+    assert res.errors_radians["validation"] == pytest.approx(
+        (res.per_output["validation"][0] * np.pi**2 + res.per_output["validation"][1]) / 2
+    )

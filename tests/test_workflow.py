@@ -23,7 +23,7 @@ from swarmcore import experiments, store
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
-COPIED = ("Snakefile", "workflow", "config", "profiles", "src")
+COPIED = ("Snakefile", "workflow", "config", "profiles", "src", "README.md")
 CONFIGS = {"default": [], "smoke": ["config/smoke.yaml"], "paper": ["config/paper.yaml"]}
 SMOKE_LIMIT_S = 180
 SMOKE = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
@@ -34,7 +34,11 @@ FIGURES = sorted({f for r in READY for f in experiments.TARGETS[r][1]})
 
 
 def smoke_plan() -> experiments.Plan:
-    """The plan of config.yaml updated by smoke.yaml (nested keys merged, as Snakemake does)."""
+    return plan_of(SMOKE)
+
+
+def plan_of(over: dict | None = None) -> experiments.Plan:
+    """The plan of config.yaml updated by ``over`` (nested keys merged, as Snakemake does)."""
 
     def merge(base: dict, new: dict) -> dict:
         for k, v in new.items():
@@ -42,8 +46,8 @@ def smoke_plan() -> experiments.Plan:
             base[k] = merge(base[k], v) if both else v
         return base
 
-    cfg = merge(yaml.safe_load((REPO / "config/config.yaml").read_text()), dict(SMOKE))
-    return experiments.plan(cfg, repo=REPO)
+    cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
+    return experiments.plan(merge(cfg, dict(over or {})), repo=REPO)
 
 
 def copy_repo(dest: Path) -> Path:
@@ -184,9 +188,12 @@ def test_dry_run_of_every_target(fresh, config):
 def test_all_plans_every_ready_target_and_no_pending_one(fresh):
     counts = job_counts(smk(fresh, "-n", "all"))
     assert counts["all"] == 1
-    assert counts["publish_table"] == len(TABLES)
-    assert counts["publish_figure"] == len(FIGURES)
+    files = plan_of().files("all")
+    assert counts["publish_table"] == sum(f.endswith(".csv") for f in files) > len(TABLES)
+    assert counts["publish_markdown"] == sum(f.endswith(".md") for f in files) == 4
+    assert counts["publish_figure"] == len(FIGURES) == sum(f.endswith(".png") for f in files)
     assert counts["train"] == 4 * 2 and counts["evolve"] == 2 and counts["dataset"] == 1
+    assert counts["publish_report"] == 1
 
 
 # -- a real smoke run, and what reruns ----------------------------------------------------------

@@ -18,8 +18,21 @@ Where the paper is silent (our choices):
   state); the reported errors are in these units, and also with the heading in radians
   (``errors_radians``, the units the paper's Table 3 most likely used). The scale is stored in
   the weights file (``output_scale``). The heading error is ``pred - target`` as the paper
-  says (``heading_error="plain"``); ``"wrapped"`` takes the angular difference instead, so
-  that -pi + e and pi - e are close (an option for experiments, not the paper's).
+  says (``heading_error="plain"``, the default); ``"wrapped"`` takes the angular difference
+  instead, so that -pi + e and pi - e are close. With ``"wrapped"`` the reported errors are
+  wrapped too (they are the angular errors of the ``mlp`` strategy's decisions), so they are
+  not comparable with plain ones. Weighing the heading more (``heading_scale=1``) was worse
+  in simulation (see below);
+* **short budgets** (the default scale, ~30k steps instead of 1e6): Eq. 3's decay 1e5 leaves
+  the rate near lr_max (2.2e-3 at 30k steps), so ``lr_decay`` is scaled to the budget there.
+  Measured (ReLU_NoSAE, 1.5 M samples, 30k steps, 1000 episodes of 50 robots / 10 targets,
+  seed 0; PFSMS 155.0): ``heading_error="wrapped"`` with ``lr_decay=max_steps/4`` (rate
+  5.5e-5 at the end) mI 186, with ``max_steps/8`` 207 and 221 (seeds 0, 1; 201 at 40k steps);
+  at 200 episodes the plain error with ``max_steps/8`` gave 592 and ``heading_scale=1`` on top
+  of the wrapped error 671. The plain error's cut at +-pi bends robots that head near -x (56%
+  of the search samples there off by > 0.5 rad, 12% elsewhere). The lowest validation error
+  does not pick the lowest mI at this budget. ``lr_decay`` and ``heading_error`` are plain
+  fields, defaults the paper's; config/config.yaml chooses for the default scale;
 * biases start at 0; dropout follows every hidden activation, none on the input; its masks
   are drawn by numpy (:class:`MaskDropout`), which is faster than torch's on the CPU;
 * Adam with torch's defaults (betas 0.9, 0.999, eps 1e-8; the fused implementation);
