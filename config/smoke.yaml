@@ -2,9 +2,10 @@
 # Smoke scale: every rule that exists at toy scale, `all` in well under 3 minutes on 2 cores
 # (the tests run it). Only the keys that differ from config.yaml.
 
-# The target strategy and the evolved network: every rule runs (RNS is trained, chosen and
-# evolved all the same); the other strategies go through the same rules as these two.
-strategies: [pfsms, rnse]
+# The target strategy alone in the sweeps (RNS is trained, chosen and evolved all the same;
+# the learned strategies' cells and the rank-sum tests are covered by the unit tests). Every
+# job costs ~3 s of start-up here, so the smoke keeps the job count low.
+strategies: [pfsms]
 # Toy networks wander: a short cap keeps their cells cheap (censored episodes are counted).
 max_iters: 300
 # 4 maps x 5 runs = 20 episodes per cell.
@@ -22,11 +23,12 @@ sweeps:
 # (nested keys merge into config.yaml's).
 dataset: {samples: 20000}
 train:
+  types: [ReLU_NoSAE, SeLU_SAE]
   networks: 1
   config: {max_steps: 300, eval_every: 100, sae_steps: 50}
 table3: {maps: 4, runs_per_map: 5}
 evolve:
   optimisers: [gfwa]
-  generations: 2
+  generations: 1
   fitness: {maps: 2, runs_per_map: 2}
   remeasure: {maps: 2, runs_per_map: 2, points: 2}

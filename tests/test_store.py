@@ -288,9 +288,10 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     assert len(p.store.keys("cell")) == 6 * len(cfg["strategies"]) + networks
     assert len(p.store.keys("train")) == networks
     tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15"}
-    tables |= {f"wilcoxon_{s}" for s in experiments.SWEEPS}  # RNS and RNSE are in the sweeps
-    assert set(p.tables) == tables
-    assert "results/tables/wilcoxon_population.csv" in p.files("table4")
+    assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
+    with_rnse = experiments.plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
+    assert set(with_rnse.tables) == tables | {f"wilcoxon_{s}" for s in experiments.SWEEPS}
+    assert "results/tables/wilcoxon_population.csv" in with_rnse.files("table4")
     assert not p.pending and "results/tables/table3.csv" in p.files("all")
     assert p.files("report") == ["results/report/index.html"]
     assert "results/tables/table4.md" in p.files("table4")
@@ -391,7 +392,10 @@ def test_learning_config_errors_name_the_key():
             repo=REPO,
         )
     with pytest.raises(experiments.ConfigError, match="'rnse' takes no parameters"):
-        experiments.plan(dict(cfg, strategy_params={"rnse": {"chunk": 8}}), repo=REPO)
+        experiments.plan(
+            dict(cfg, strategies=["pfsms", "rnse"], strategy_params={"rnse": {"chunk": 8}}),
+            repo=REPO,
+        )
 
 
 # -- tables -----------------------------------------------------------------------------------

@@ -218,7 +218,7 @@ def test_smoke_all_runs_in_time_and_publishes_every_ready_target(built):
     assert len(pfsms) == 2 and all(",20,0," in row for row in pfsms)  # 20 episodes, none censored
     assert {row.split(",")[0] for row in table4[1:]} == set(SMOKE["strategies"])
     table3 = (repo / "results/tables/table3.csv").read_text().splitlines()
-    assert len(table3) == 1 + 4 and "paper_mI" in table3[0]
+    assert len(table3) == 1 + len(SMOKE["train"]["types"]) and "paper_mI" in table3[0]
     # every stored artefact has its provenance record beside it
     for folder in (repo / "results/store").glob("*/*"):
         assert (folder / "provenance.json").is_file(), folder
@@ -309,7 +309,7 @@ def test_editing_the_simulator_reruns_the_simulations_only(built):
         engine.write_text(original)
     # every simulation: the sweeps' distinct cells, Table 3's evaluations, and the data set
     # (PFSMS episodes) with everything trained on it
-    networks = 4 * SMOKE["train"]["networks"]
+    networks = len(SMOKE["train"]["types"]) * SMOKE["train"]["networks"]
     assert counts["cell"] == 6 * len(SMOKE["strategies"]) + networks
     assert counts["dataset"] == 1 and counts["train"] == networks
     assert counts["evolve"] == len(SMOKE["evolve"]["optimisers"])
