@@ -25,7 +25,7 @@ dataset: {samples: 20000}
 train:
   types: [ReLU_NoSAE, SeLU_SAE]
   networks: 1
-  config: {max_steps: 300, eval_every: 100, sae_steps: 50}
+  config: {max_steps: 300, eval_every: 100, sae_steps: 50, batch: 100}
 table3: {maps: 4, runs_per_map: 5}
 evolve:
   optimisers: [gfwa]

@@ -91,6 +91,13 @@ def test_table3_averages_each_type_and_puts_the_papers_row_beside(tmp_path):
     assert relu["paper_vali_error"] == 0.4
     per = pd.read_csv(tmp_path / "n.csv")
     assert len(per) == 3 and set(per["seed"]) == {0, 1}
+    # a rebuild gives the same bytes: the trainings' wall times are not part of the tables
+    first = {n: (tmp_path / n).read_bytes() for n in ("t3.csv", "n.csv")}
+    for t in trainings:
+        rec = json.loads(t.read_text())
+        t.write_text(json.dumps({**rec, "seconds": rec["seconds"] + 7.25}))
+    learning.network_table(trainings, cells, paper, tmp_path / "t3.csv", tmp_path / "n.csv")
+    assert {n: (tmp_path / n).read_bytes() for n in first} == first
 
 
 def test_train_config_refuses_unknown_keys_and_keeps_the_papers_defaults():

@@ -246,13 +246,17 @@ def test_changing_the_population_list_reruns_only_population_sweeps(built, tmp_p
         smk(built["repo"], "-n", "all", configs=["config/smoke.yaml", str(override)])
     )
     # one new population, with and without obstacles, per strategy; Table 4 and Fig. 9's table;
-    # Figs. 6, 7, 9
+    # Figs. 6, 7, 9; Table 4 in Markdown; the report, which shows them all
     assert counts == {
         "cell": 2 * len(SMOKE["strategies"]),
         "sweep_table": 2,
         "publish_table": 2,
         "sweep_figure": 3,
         "publish_figure": 3,
+        "markdown": 1,
+        "publish_markdown": 1,
+        "report_notebook": 1,
+        "publish_report": 1,
         "all": 1,
     }
 
@@ -297,9 +301,10 @@ def test_editing_the_simulator_reruns_the_simulations_only(built):
             original.replace('"""The engine', '"""The (edited) engine', 1) + "# a comment\n"
         )
         assert job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"])) == {}
-        # a statement is
+        # a statement is: in the batch runner every simulation goes through (the cells, the
+        # data set's recorder, the evolution's fitness)
         engine.write_text(original)
-        insert_into_function(engine, "simulate", "_edited = True")
+        insert_into_function(engine, "run_batch", "_edited = True")
         fp_after = store.CodeFingerprinter(repo / "src").fingerprint(
             ["swarmcore.experiments:run_cell"]
         )
@@ -327,7 +332,14 @@ def test_editing_a_plot_reruns_the_plots_only(built):
         counts = job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"]))
     finally:
         plots.write_text(original)
-    assert counts == {"slope_figure": 2, "publish_figure": 2, "all": 1}
+    # Figs. 12 and 15, and the report that shows them
+    assert counts == {
+        "slope_figure": 2,
+        "publish_figure": 2,
+        "report_notebook": 1,
+        "publish_report": 1,
+        "all": 1,
+    }
 
 
 # -- formatting and lint ----------------------------------------------------------------------

@@ -7,24 +7,10 @@ comparison strategies, and the learned networks. Start with :func:`simulate`.
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
+from . import kernel_cache
+from .fingerprint import code_fingerprint
 
-from .fingerprint import code_fingerprint, kernel_fingerprint
-
-
-def _use_fingerprinted_numba_cache() -> None:
-    # Numba's cache would not notice an edit to a kernel inlined from another module, so
-    # compiled kernels are kept per version of the kernel modules. NUMBA_CACHE_DIR wins.
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        return
-    import numba
-
-    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache"))
-    numba.config.CACHE_DIR = str(base / "swarmcore" / "numba" / kernel_fingerprint()[:16])
-
-
-_use_fingerprinted_numba_cache()
+kernel_cache.configure()
 
 from .engine import Result, simulate  # noqa: E402
 from .world import ParameterError, World  # noqa: E402

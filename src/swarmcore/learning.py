@@ -44,8 +44,8 @@ _TRAIN_META = ("network",)
 
 
 def train_config(spec: Mapping[str, Any], threads: int = 1) -> Any:
-    """The :class:`swarmcore.nets.TrainConfig` of a train spec; unknown keys are refused."""
-    from .nets import TrainConfig
+    """The :class:`swarmcore.recipe.TrainConfig` of a train spec; unknown keys are refused."""
+    from .recipe import TrainConfig
 
     known = {f.name for f in fields(TrainConfig)} - {"threads", "device"}
     cfg = {k: v for k, v in spec.items() if k not in _TRAIN_META}
@@ -128,7 +128,6 @@ def network_rows(
                 "test_error_rad": rad["test"],
                 "best_step": rec["best_step"],
                 "steps": rec["steps"],
-                "train_seconds": rec["seconds"],
                 **_cell_stats(c),
             }
         )
@@ -148,12 +147,13 @@ def network_table(
     ten; we give the mean over the type's networks (``networks`` of them) and, per network,
     everything in ``networks_out``. mI and dI of a type are the mean of its networks' mI and dI.
     Errors are the MSE on (heading / pi, state) and also with the heading in radians
-    (``*_rad``); the paper's units are not stated.
+    (``*_rad``); the paper's units are not stated. Training times are not part of the tables
+    (a rebuild must give the same bytes); they are in each train job's provenance and log.
     """
     per = network_rows(trainings, cells)
     atomic_write(networks_out, lambda p: per.round(6).to_csv(p, index=False))
     cols = ["train_error", "vali_error", "test_error", "train_error_rad", "vali_error_rad"]
-    cols += ["test_error_rad", "mI", "dI", "censored", "train_seconds"]
+    cols += ["test_error_rad", "mI", "dI", "censored"]
     agg = per.groupby("network", sort=False)[cols].mean()
     agg["networks"] = per.groupby("network", sort=False).size()
     agg["best_mI"] = per.groupby("network", sort=False)["mI"].min()

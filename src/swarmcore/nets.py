@@ -72,23 +72,21 @@ from torch import nn
 from . import rng
 from .dataset import Dataset, Samples
 from .io import atomic_write
+from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this module's API)
+    KEEP_PROB,
+    LR_DECAY,
+    LR_MAX,
+    LR_MIN,
+    NET_TYPES,
+    OUTPUT_SCALE,
+    TrainConfig,
+    learning_rate,
+    parse_net_type,
+)
 from .world import ParameterError
 
 #: Fig. 4: input, four hidden layers, output.
 LAYERS = (30, 128, 256, 256, 128, 2)
-#: §4.2.3: the keep probability of dropout per activation.
-KEEP_PROB = {"relu": 0.98, "selu": 0.97}
-#: The paper's four network types (§4.2.3) -> (activation, SAE pre-training).
-NET_TYPES = {
-    "ReLU_NoSAE": ("relu", False),
-    "ReLU_SAE": ("relu", True),
-    "SeLU_NoSAE": ("selu", False),
-    "SeLU_SAE": ("selu", True),
-}
-#: Eq. 3.
-LR_MAX, LR_MIN, LR_DECAY = 3e-3, 1e-6, 1e5
-#: Targets are (heading / pi, state): see the module docstring.
-OUTPUT_SCALE = (math.pi, 1.0)
 _ACTIVATION_CODE = {"relu": 0, "selu": 1}
 _TRAIN_LABEL = 30  # seed tree label (swarmcore.rng) of the training seeds
 _FORMAT = 1  # weights file format version
@@ -96,21 +94,6 @@ _FORMAT = 1  # weights file format version
 
 class WeightsError(ParameterError):
     """A weights or checkpoint file that is missing, unreadable or not a network of Fig. 4."""
-
-
-def parse_net_type(name: str) -> tuple[str, bool]:
-    """``'ReLU_NoSAE'`` (any case) -> ``('relu', False)``."""
-    for key, value in NET_TYPES.items():
-        if key.lower() == str(name).lower():
-            return value
-    raise ParameterError(f"net_type={name!r} is not known (allowed: {', '.join(NET_TYPES)})")
-
-
-def learning_rate(
-    count: int, lr_max: float = LR_MAX, lr_min: float = LR_MIN, decay: float = LR_DECAY
-) -> float:
-    """Eq. 3: lr = lr_min + (lr_max - lr_min) * exp(-count / decay_factor)."""
-    return lr_min + (lr_max - lr_min) * math.exp(-count / decay)
 
 
 # --- the network --------------------------------------------------------------------------
@@ -406,53 +389,6 @@ def wrap(a: np.ndarray) -> np.ndarray:
 
 
 # --- training -----------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class TrainConfig:
-    """Everything that determines one training run (§4.2.2-4.2.3); defaults are the paper's."""
-
-    net_type: str = "ReLU_NoSAE"
-    seed: int = 0
-    max_steps: int = 1_000_000  # "maximum number of iterations is 1e6"
-    batch: int = 500
-    lr_max: float = LR_MAX
-    lr_min: float = LR_MIN
-    lr_decay: float = LR_DECAY
-    eval_every: int = 1000  # validation error and checkpoint every K steps
-    patience: int | None = None  # stop after this many evaluations without improvement
-    sae_steps: int = 20_000  # per hidden layer, SAE types only (the paper is silent)
-    heading_scale: float = OUTPUT_SCALE[0]  # the heading target is heading / heading_scale
-    heading_error: str = "plain"  # "plain" (pred - y) or "wrapped" (the angular difference)
-    threads: int = 1
-    device: str | None = None  # None: CUDA when present, else CPU
-
-    def __post_init__(self) -> None:
-        parse_net_type(self.net_type)
-        for name in ("max_steps", "batch", "eval_every", "threads"):
-            if getattr(self, name) < 1:
-                raise ParameterError(
-                    f"{name}={getattr(self, name)} is out of range (an integer >= 1)"
-                )
-        if self.sae_steps < 0:
-            raise ParameterError(f"sae_steps={self.sae_steps} is out of range (an integer >= 0)")
-        if self.heading_error not in ("plain", "wrapped"):
-            raise ParameterError(
-                f"heading_error={self.heading_error!r} is not known (allowed: plain, wrapped)"
-            )
-        if not self.heading_scale > 0:
-            raise ParameterError(f"heading_scale={self.heading_scale} is out of range (> 0)")
-        if self.patience is not None and self.patience < 1:
-            raise ParameterError(
-                f"patience={self.patience} is out of range (an integer >= 1 or None)"
-            )
-
-    def identity(self) -> dict[str, Any]:
-        """The fields that must match for a checkpoint to be resumed (not threads, device)."""
-        d = asdict(self)
-        d.pop("threads")
-        d.pop("device")
-        return d
 
 
 @dataclass

@@ -302,6 +302,8 @@ class CodeFingerprinter:
         self.src_root = Path(src_root)
         self.package = package
         self._modules: dict[str, _Module] = {}
+        self._items: dict[tuple[str, str | None], tuple[str, list, set[str]]] = {}
+        self._statements: dict[tuple[str, int], tuple[str, list, list[str]]] = {}
 
     # -- module loading -----------------------------------------------------------------
 
@@ -391,6 +393,41 @@ class CodeFingerprinter:
                 todo.extend(_referenced_names(mod.statements[i]))
         return sorted(chosen)
 
+    def _item(
+        self, name: str, fn: str | None
+    ) -> tuple[str, list[tuple[str, str | None]], set[str]]:
+        """One entry's code hash, the swarmcore entries it imports, its third-party packages.
+
+        Memoised: the stages of a plan share most of their code, so each entry is walked once.
+        """
+        if (name, fn) not in self._items:
+            mod = self._load(name)
+            idx = self._select(mod, fn)
+            digest = sha256_text("\n".join(self._statement(mod, i)[0] for i in idx))
+            ours: list[tuple[str, str | None]] = []
+            theirs: set[str] = set()
+            for i in idx:
+                o, t = self._statement(mod, i)[1:]
+                ours.extend(o)
+                theirs.update(t)
+            self._items[(name, fn)] = (digest, ours, theirs)
+        return self._items[(name, fn)]
+
+    def _statement(
+        self, mod: _Module, i: int
+    ) -> tuple[str, list[tuple[str, str | None]], list[str]]:
+        """A module statement's normalised dump and what its imports load (memoised)."""
+        if (mod.name, i) not in self._statements:
+            ours: list[tuple[str, str | None]] = []
+            theirs: list[str] = []
+            for node in ast.walk(mod.statements[i]):
+                if isinstance(node, ast.Import | ast.ImportFrom):
+                    o, t = self._resolve(mod, node)
+                    ours.extend(o)
+                    theirs.extend(t)
+            self._statements[(mod.name, i)] = (_dump(mod.statements[i]), ours, theirs)
+        return self._statements[(mod.name, i)]
+
     def describe(self, entries: Sequence[str]) -> dict[str, Any]:
         """What a fingerprint covers: per module the hash of the covered code, and packages."""
         covered: dict[str, str] = {}
@@ -406,16 +443,10 @@ class CodeFingerprinter:
                 continue
             done.add(item)
             name, fn = item
-            mod = self._load(name)
-            idx = self._select(mod, fn)
-            label = name if fn is None else f"{name}:{fn}"
-            covered[label] = sha256_text("\n".join(_dump(mod.statements[i]) for i in idx))
-            for i in idx:
-                for node in ast.walk(mod.statements[i]):
-                    if isinstance(node, ast.Import | ast.ImportFrom):
-                        ours, theirs = self._resolve(mod, node)
-                        todo.extend(ours)
-                        third.update(theirs)
+            digest, ours, theirs = self._item(name, fn)
+            covered[name if fn is None else f"{name}:{fn}"] = digest
+            todo.extend(ours)
+            third.update(theirs)
         # a module covered whole makes its partial entries redundant, but harmless
         return {
             "modules": dict(sorted(covered.items())),
@@ -448,14 +479,31 @@ def _distributions() -> Mapping[str, list[str]]:
 
 
 def _versions(top_level: Iterable[str]) -> dict[str, str]:
+    """The installed distributions (name -> version) that provide these top-level packages.
+
+    A package whose distribution has its name (numpy, torch, ...) is looked up directly; only
+    the others (yaml: PyYAML) need the scan of every installed distribution, which costs about
+    a second, in every job. The standard library has no distribution.
+    """
     out = {}
     for name in top_level:
-        for dist in _distributions().get(name, []):
-            try:
-                out[dist] = metadata.version(dist)
-            except metadata.PackageNotFoundError:  # pragma: no cover
-                pass
+        if name in sys.stdlib_module_names:
+            continue
+        version = _version(name)
+        dists = [name] if version is not None else _distributions().get(name, [])
+        for dist in dists:
+            version = _version(dist)
+            if version is not None:
+                out[dist] = version
     return dict(sorted(out.items()))
+
+
+@cache
+def _version(dist: str) -> str | None:
+    try:
+        return metadata.version(dist)
+    except metadata.PackageNotFoundError:  # pragma: no cover
+        return None
 
 
 # --------------------------------------------------------------------------------------------

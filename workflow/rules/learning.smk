@@ -2,7 +2,9 @@
 # trainings of the four network types, Table 3 and the choice of RNS, then the evolution of
 # RNS's last layer into RNSE (Fig. 5). The networks are simulated by the sweeps' `cell` rule
 # (strategy mlp with the weights file as input). Keys, params and provenance as everywhere
-# (workflow/rules/common.smk); swarmcore.learning holds what each rule runs.
+# (workflow/rules/common.smk); swarmcore.learning holds what each rule runs. The chain data set
+# -> trainings -> RNS -> evolution is the longest path of `all`, so its rules go first when
+# cores are free (priority); the cells of the sweeps fill the other cores.
 
 
 rule dataset:
@@ -17,6 +19,7 @@ rule dataset:
         "results/logs/dataset/{key}.log",
     benchmark:
         "results/benchmarks/dataset/{key}.tsv"
+    priority: 10
     threads: config["workers"]
     resources:
         mem_mb=6000,
@@ -42,6 +45,7 @@ rule train:
         "results/logs/train/{key}.log",
     benchmark:
         "results/benchmarks/train/{key}.tsv"
+    priority: 10
     threads: config["train"]["threads"]
     resources:
         mem_mb=3000,
@@ -65,6 +69,7 @@ rule network_table:
         provenance="results/store/network_table/{key}/provenance.json",
     log:
         "results/logs/network_table/{key}.log",
+    priority: 5
     threads: 1
     resources:
         mem_mb=1000,
@@ -88,6 +93,7 @@ rule select:
         provenance="results/store/select/{key}/provenance.json",
     log:
         "results/logs/select/{key}.log",
+    priority: 5
     threads: 1
     resources:
         mem_mb=1000,
@@ -114,6 +120,7 @@ rule evolve:
         "results/logs/evolve/{key}.log",
     benchmark:
         "results/benchmarks/evolve/{key}.tsv"
+    priority: 5
     threads: config["workers"]
     resources:
         mem_mb=3000,
