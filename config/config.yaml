@@ -17,7 +17,10 @@ runs_per_map: 25
 # Iteration cap; an episode that reaches it is censored (counted in the tables, never dropped).
 max_iters: 3000
 # Worker processes per simulation job (the rule's threads; Snakemake caps it at --cores).
-workers: 2
+# Results do not depend on it. 1 packs best on 2 cores: the trainings take one core each, and
+# a 2-worker cell or evolution waits until both are free (measured: a training ran alone for
+# minutes while 2-worker jobs waited). `swarmcore simulate --workers` is separate.
+workers: 1
 # The world when a quantity is not the swept one (paper §5: 50 robots, 10 targets, 10 collection times).
 defaults:
   robots: 50
