@@ -21,8 +21,8 @@ import numpy as np
 from swarmcore import rng
 rng.uniform(np.uint64(7), 1, 2, 3)
 stats = rng.uniform.stats
-print(json.dumps({"hits": sum(stats.cache_hits.values()), "misses": sum(stats.cache_misses.values()),
-                  "dir": __import__("numba").config.CACHE_DIR}))
+hits, misses = sum(stats.cache_hits.values()), sum(stats.cache_misses.values())
+print(json.dumps({"hits": hits, "misses": misses, "dir": __import__("numba").config.CACHE_DIR}))
 """
 
 
