@@ -4,7 +4,7 @@
 
 # The target strategy alone in the sweeps (RNS is trained, chosen and evolved all the same;
 # the learned strategies' cells and the rank-sum tests are covered by the unit tests). Every
-# job costs ~3 s of start-up here, so the smoke keeps the job count low.
+# job costs ~2 s of start-up (workflow/README.md), so the smoke keeps the job count low.
 strategies: [pfsms]
 # Toy networks wander: a short cap keeps their cells cheap (censored episodes are counted).
 max_iters: 300
