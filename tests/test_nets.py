@@ -321,3 +321,24 @@ def test_wrapped_errors_match_the_policy_headings(toy, tmp_path):
     assert res.errors_radians["validation"] == pytest.approx(
         (res.per_output["validation"][0] * np.pi**2 + res.per_output["validation"][1]) / 2
     )
+
+
+def test_the_wrapped_error_holds_the_heading_output_in_its_period(toy, tmp_path, monkeypatch):
+    """Without the branch penalty a SELU network drifts across periods and never learns the
+    heading (its error that of a uniform guess, 1/3); with it the output stays in [-1, 1]."""
+    import swarmcore.nets as nets
+
+    def heading_outputs(path):
+        net = load_weights(path).network().eval()
+        x = (toy.validation.features - toy.mean) / toy.std
+        with torch.no_grad():
+            return net(torch.from_numpy(x.astype(np.float32)))[:, 0].numpy()
+
+    cfg = TrainConfig(net_type="SeLU_NoSAE", max_steps=400, eval_every=100, heading_error="wrapped")
+    held = train(toy, cfg, out=tmp_path / "held.pt")
+    monkeypatch.setattr(nets, "_branch_penalty", lambda pred, period: 0.0)
+    free = train(toy, cfg, out=tmp_path / "free.pt")
+    assert held.per_output["validation"][0] < 0.02
+    assert free.per_output["validation"][0] > 0.2
+    assert np.abs(heading_outputs(tmp_path / "held.pt")).max() < 1.1
+    assert np.abs(heading_outputs(tmp_path / "free.pt")).max() > 10.0

@@ -21,8 +21,12 @@ Where the paper is silent (our choices):
   says (``heading_error="plain"``, the default); ``"wrapped"`` takes the angular difference
   instead, so that -pi + e and pi - e are close. With ``"wrapped"`` the reported errors are
   wrapped too (they are the angular errors of the ``mlp`` strategy's decisions), so they are
-  not comparable with plain ones. Weighing the heading more (``heading_scale=1``) was worse
-  in simulation (see below);
+  not comparable with plain ones. Being periodic, the wrapped error alone lets the heading
+  output drift from one period to the next; training adds the squared excess of the output
+  beyond [-1, 1] (heading / pi) to the loss (:func:`_branch_penalty`), without which
+  SeLU_NoSAE never learnt the heading (validation error 0.18, the heading's that of a uniform
+  guess, for lr_max 3e-3 and 1e-3 alike; with it 0.012 after 3000 steps). Weighing the
+  heading more (``heading_scale=1``) was worse in simulation (see below);
 * **short budgets** (the default scale, ~30k steps instead of 1e6): Eq. 3's decay 1e5 leaves
   the rate near lr_max (2.2e-3 at 30k steps), so ``lr_decay`` is scaled to the budget there.
   Measured (ReLU_NoSAE, 1.5 M samples, 30k steps, 1000 episodes of 50 robots / 10 targets,
@@ -112,7 +116,9 @@ class MaskDropout(nn.Module):
         super().__init__()
         self.keep = float(keep)
         self.rng: np.random.Generator | None = None
-        self._threshold = np.uint64(round(self.keep * 2**32))
+        # uint32 like the words (kept < 1 it fits): a uint64 threshold made the comparison
+        # promote every word, 4x slower for the same mask
+        self._threshold = np.uint32(min(round(self.keep * 2**32), 2**32 - 1))
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if not self.training or self.keep >= 1.0:
@@ -122,7 +128,7 @@ class MaskDropout(nn.Module):
         n = x.numel()
         words = self.rng.bit_generator.random_raw((n + 1) // 2).view(np.uint32)[:n]
         scale = np.float32(1.0 / self.keep)
-        mask = np.where(words < self._threshold, scale, np.float32(0.0)).reshape(x.shape)
+        mask = ((words < self._threshold) * scale).reshape(x.shape)  # float32: scale or 0
         return x * torch.from_numpy(mask)
 
 
@@ -445,6 +451,19 @@ def _difference(pred: torch.Tensor, y: torch.Tensor, period: float | None) -> to
     return torch.cat([h, d[:, 1:]], dim=1)
 
 
+def _branch_penalty(pred: torch.Tensor, period: float | None) -> torch.Tensor | float:
+    """With the wrapped error, the squared excess of the heading output beyond one half-period.
+
+    The wrapped error is the same for pred and pred + k * period, so nothing holds the output
+    in [-period/2, period/2]; a SELU network without pre-training drifted out of it (heading
+    output std 16 after 500 steps, 375 after 1500) and its heading error stayed that of a
+    uniform guess. This term is zero inside the period, so it changes nothing there.
+    """
+    if period is None:
+        return 0.0
+    return (torch.relu(pred[:, 0].abs() - period / 2.0) ** 2).mean()
+
+
 def _mse(
     net: nn.Module, x: torch.Tensor, y: torch.Tensor, period: float | None, rows: int = 16384
 ) -> torch.Tensor:
@@ -576,8 +595,9 @@ def train(
                 idx = torch.randint(n_train, (config.batch,), generator=gen).to(device)
                 xb = xs["train"].index_select(0, idx)
                 if layer is None:
-                    d = _difference(net(xb), ys["train"].index_select(0, idx), period)
-                    loss = (d**2).mean()
+                    pred = net(xb)
+                    d = _difference(pred, ys["train"].index_select(0, idx), period)
+                    loss = (d**2).mean() + _branch_penalty(pred, period)
                 else:
                     with torch.no_grad():  # the layers below are fixed while layer k learns
                         net.eval()
