@@ -173,6 +173,50 @@ def test_a_killed_evolution_resumes_to_the_same_rnse(tmp_path, monkeypatch):
     assert (run / "h.csv").read_bytes() == (ref / "h.csv").read_bytes()
 
 
+def test_a_killed_sep_cma_run_replays_its_record_and_ends_as_an_uninterrupted_one(
+    tmp_path, monkeypatch
+):
+    src = save_weights(tmp_path / "rns.pt", tiny_weights(1))
+    real = learning._Fitness.__call__
+    calls = {"n": 0}
+
+    def counted(self, X):
+        calls["n"] += 1
+        if calls["n"] == calls.get("die"):
+            raise Killed
+        return real(self, X)
+
+    monkeypatch.setattr(learning._Fitness, "__call__", counted)
+    ref = tmp_path / "ref"
+    ref.mkdir()
+    learning.evolve(spec("sep-cma"), src, ref / "w.pt", ref / "h.csv", ref / "s.json")
+    uninterrupted = calls["n"]
+    assert uninterrupted == 4  # x0, then three generations
+
+    run = tmp_path / "run"
+    run.mkdir()
+    args = (spec("sep-cma"), src, run / "w.pt", run / "h.csv", run / "s.json")
+    calls.update(n=0, die=3)  # in generation 2
+    with pytest.raises(Killed):
+        learning.evolve(*args, checkpoint=run / "ck.json")
+    assert len(json.loads((run / "ck.json").read_text())["calls"]) == 2
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "ck.json").write_bytes((run / "ck.json").read_bytes())
+    calls.update(n=0, die=None)
+    learning.evolve(*args, checkpoint=run / "ck.json")
+    assert calls["n"] == uninterrupted - 2  # the two recorded calls were not simulated again
+    assert not (run / "ck.json").exists()
+    assert np.array_equal(load_weights(run / "w.pt").head(), load_weights(ref / "w.pt").head())
+    assert (run / "h.csv").read_bytes() == (ref / "h.csv").read_bytes()
+
+    with pytest.raises(ParameterError, match="belongs to another run"):
+        learning.evolve(
+            {**spec("sep-cma"), "seed": 8}, src, other / "w.pt", other / "h.csv",
+            other / "s.json", checkpoint=other / "ck.json",
+        )  # fmt: skip
+
+
 def test_evolution_history_has_the_fresh_remeasurements_and_never_reports_the_recorded_best(
     tmp_path,
 ):

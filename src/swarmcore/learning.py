@@ -24,6 +24,7 @@ curse; the incumbent is re-measured on fresh maps (the evaluation maps of the sw
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from collections.abc import Mapping, Sequence
@@ -291,17 +292,68 @@ def _gfwa_run(
     ]  # fmt: skip
 
 
+class _Replayed:
+    """A fitness whose calls are recorded in ``checkpoint`` and replayed from it after a kill.
+
+    pycma's state is not written down (only its pickle would hold it, and nothing here loads
+    pickles); but a run is a deterministic function of its seed and of the values it is told.
+    So each call's values are kept, with a digest of the candidates asked; a resumed run asks
+    the same candidates in the same order, gets the recorded values without simulating, and
+    goes on exactly as the uninterrupted run. A digest that differs (another run, other code)
+    stops it with a message.
+    """
+
+    def __init__(self, f: Any, checkpoint: Path | None, identity: Any):
+        self.f, self.checkpoint = f, checkpoint
+        self.identity = json.loads(json.dumps(identity, sort_keys=True))
+        self.calls: list[dict[str, Any]] = []
+        self.replayed = 0
+        if checkpoint is not None and checkpoint.exists():
+            state = json.loads(checkpoint.read_text())
+            if state.get("identity") != self.identity:
+                raise ParameterError(f"checkpoint {checkpoint} belongs to another run; delete it")
+            self.calls = state["calls"]
+
+    def __call__(self, X: np.ndarray) -> np.ndarray:
+        X = np.ascontiguousarray(np.atleast_2d(X), dtype=np.float64)
+        digest = hashlib.sha256(X.tobytes()).hexdigest()
+        k = self.replayed
+        if k < len(self.calls):
+            if self.calls[k]["x"] != digest:
+                raise ParameterError(
+                    f"checkpoint {self.checkpoint}: call {k} asks other candidates than the "
+                    "recorded run did; delete it"
+                )
+            self.replayed += 1
+            return np.array(self.calls[k]["y"], dtype=np.float64)
+        y = np.asarray(self.f(X), dtype=np.float64)
+        self.calls.append({"x": digest, "y": y.tolist()})  # floats round-trip exactly in JSON
+        self.replayed += 1
+        if self.checkpoint is not None:
+            state = {"identity": self.identity, "calls": self.calls}
+            _write_text(self.checkpoint, json.dumps(state))
+        return y
+
+
 def _sep_cma_run(
-    f: _Fitness, x0: np.ndarray, spec: Mapping[str, Any]
+    f: _Fitness, x0: np.ndarray, spec: Mapping[str, Any], checkpoint: Path | None
 ) -> tuple[Any, list[dict[str, Any]]]:
-    """pycma's separable CMA-ES on the same budget; the incumbent is the best point so far."""
+    """pycma's separable CMA-ES on the same budget; the incumbent is the best point so far.
+
+    Resumable from ``checkpoint`` by replaying the recorded fitness values (:class:`_Replayed`).
+    """
     from .gfwa import minimize_sep_cma
 
     best: dict[str, Any] = {"f": np.inf, "x": None}
     trail: list[list[float]] = []
+    identity = {
+        "spec": {k: v for k, v in spec.items() if k != "remeasure"},
+        "x0": hashlib.sha256(np.ascontiguousarray(x0, dtype=np.float64).tobytes()).hexdigest(),
+    }
+    replayed = _Replayed(f, checkpoint, identity)
 
     def tracked(X: np.ndarray) -> np.ndarray:
-        y = f(X)
+        y = replayed(X)
         i = int(np.argmin(y))
         if y[i] < best["f"]:
             best.update(f=float(y[i]), x=X[i].tolist())
@@ -367,7 +419,7 @@ def evolve(
     if spec["optimiser"] == "gfwa":
         res, gens = _gfwa_run(f, x0, spec, ck)
     elif spec["optimiser"] == "sep-cma":
-        res, gens = _sep_cma_run(f, x0, spec)
+        res, gens = _sep_cma_run(f, x0, spec, ck)
     else:
         raise ParameterError(f"optimiser={spec['optimiser']!r} is not known (gfwa, sep-cma)")
     fresh = spec["remeasure"]
