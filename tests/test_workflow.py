@@ -196,6 +196,47 @@ def test_all_plans_every_ready_target_and_no_pending_one(fresh):
     assert counts["publish_report"] == 1
 
 
+def test_the_learning_chain_goes_first(fresh):
+    """Priorities (workflow/rules/common.smk): the chain data set -> the selected type's
+    trainings -> their Table-3 cells -> RNS -> GFWA -> RNSE's cells before everything else."""
+    text = output(smk(fresh, "-n", "all"))
+    jobs = []  # (rule, key, priority) of every job of the dry run
+    for block in re.split(r"\n(?=(?:local)?rule \w+:)", text):
+        m = re.match(r"(?:local)?rule (\w+):", block)
+        key = re.search(r"wildcards: key=(\w+)", block)
+        if m and key:
+            prio = re.search(r"priority: (\d+)", block)
+            jobs.append((m.group(1), key.group(1), int(prio.group(1)) if prio else 0))
+    st = plan_of().store
+
+    def kind(rule: str, key: str) -> str:
+        a = st.get(rule, key)
+        if rule == "train":
+            return "chain train" if a.params["net_type"] == "ReLU_NoSAE" else "other train"
+        if rule == "evolve":
+            return f"evolve {a.params['optimiser']}"
+        if rule != "cell":
+            return rule
+        w = a.inputs.get("weights")
+        if w is None:
+            return "hand cell"
+        if w.rule == "train":
+            return "chain table3" if w.params["net_type"] == "ReLU_NoSAE" else "other table3"
+        return {"evolve": "rnse cell", "select": "rns cell"}[w.rule]
+
+    prio: dict[str, set[int]] = {}
+    for rule, key, p in jobs:
+        prio.setdefault(kind(rule, key), set()).add(p)
+    assert all(len(v) == 1 for v in prio.values()), prio
+    p = {k: v.pop() for k, v in prio.items()}
+    chain = ["dataset", "chain train", "chain table3", "select", "evolve gfwa", "rnse cell"]
+    assert [p[k] for k in chain] == sorted((p[k] for k in chain), reverse=True)
+    rest = ["other train", "other table3", "evolve sep-cma", "rns cell", "hand cell"]
+    assert min(p[k] for k in chain) > max(p[k] for k in rest)
+    assert [p[k] for k in rest] == sorted((p[k] for k in rest), reverse=True)
+    assert p["hand cell"] < p["rns cell"]
+
+
 # -- a real smoke run, and what reruns ----------------------------------------------------------
 
 

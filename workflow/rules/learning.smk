@@ -3,8 +3,8 @@
 # RNS's last layer into RNSE (Fig. 5). The networks are simulated by the sweeps' `cell` rule
 # (strategy mlp with the weights file as input). Keys, params and provenance as everywhere
 # (workflow/rules/common.smk); swarmcore.learning holds what each rule runs. The chain data set
-# -> trainings -> RNS -> evolution is the longest path of `all`, so its rules go first when
-# cores are free (priority); the cells of the sweeps fill the other cores.
+# -> trainings -> RNS -> evolution is the longest path of `all`, so its jobs go first when
+# cores are free (chain_priority, workflow/rules/common.smk); the sweeps fill the other cores.
 
 
 rule dataset:
@@ -20,7 +20,7 @@ rule dataset:
     benchmark:
         "results/benchmarks/dataset/{key}.tsv"
     priority: 10
-    threads: config["workers"]
+    threads: workflow.cores  # the head of the chain: every core, nothing else waits on it yet
     resources:
         mem_mb=6000,
         runtime=60,
@@ -45,7 +45,7 @@ rule train:
         "results/logs/train/{key}.log",
     benchmark:
         "results/benchmarks/train/{key}.tsv"
-    priority: 10
+    priority: chain_priority("train")
     threads: config["train"]["threads"]
     resources:
         mem_mb=3000,
@@ -93,7 +93,7 @@ rule select:
         provenance="results/store/select/{key}/provenance.json",
     log:
         "results/logs/select/{key}.log",
-    priority: 5
+    priority: 9
     threads: 1
     resources:
         mem_mb=1000,
@@ -120,7 +120,7 @@ rule evolve:
         "results/logs/evolve/{key}.log",
     benchmark:
         "results/benchmarks/evolve/{key}.tsv"
-    priority: 5
+    priority: chain_priority("evolve")
     threads: config["workers"]
     resources:
         mem_mb=3000,

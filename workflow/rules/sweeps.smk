@@ -15,6 +15,7 @@ rule cell:
         "results/logs/cell/{key}.log",
     benchmark:
         "results/benchmarks/cell/{key}.tsv"
+    priority: chain_priority("cell")
     threads: config["workers"]
     resources:
         mem_mb=2000,
