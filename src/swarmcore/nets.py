@@ -23,10 +23,10 @@ Where the paper is silent (our choices):
   wrapped too (they are the angular errors of the ``mlp`` strategy's decisions), so they are
   not comparable with plain ones. Being periodic, the wrapped error alone lets the heading
   output drift from one period to the next; training adds the squared excess of the output
-  beyond [-1, 1] (heading / pi) to the loss (:func:`_branch_penalty`), without which
-  SeLU_NoSAE never learnt the heading (validation error 0.18, the heading's that of a uniform
-  guess, for lr_max 3e-3 and 1e-3 alike; with it 0.012 after 3000 steps). Weighing the
-  heading more (``heading_scale=1``) was worse in simulation (see below);
+  beyond [-4, 4] (heading / pi: two periods) to the loss (:func:`_branch_penalty`), without
+  which SeLU_NoSAE never learnt the heading (validation error 0.18, the heading's that of a
+  uniform guess, for lr_max 3e-3 and 1e-3 alike; with it 0.013 after 3000 steps). Weighing
+  the heading more (``heading_scale=1``) was worse in simulation (see below);
 * **short budgets** (the default scale, ~30k steps instead of 1e6): Eq. 3's decay 1e5 leaves
   the rate near lr_max (2.2e-3 at 30k steps), so ``lr_decay`` is scaled to the budget there.
   Measured (ReLU_NoSAE, 1.5 M samples, 30k steps, 1000 episodes of 50 robots / 10 targets,
@@ -452,16 +452,22 @@ def _difference(pred: torch.Tensor, y: torch.Tensor, period: float | None) -> to
 
 
 def _branch_penalty(pred: torch.Tensor, period: float | None) -> torch.Tensor | float:
-    """With the wrapped error, the squared excess of the heading output beyond one half-period.
+    """With the wrapped error, the squared excess of the heading output beyond +-2 periods.
 
     The wrapped error is the same for pred and pred + k * period, so nothing holds the output
-    in [-period/2, period/2]; a SELU network without pre-training drifted out of it (heading
+    near the principal period; a SELU network without pre-training drifted away (heading
     output std 16 after 500 steps, 375 after 1500) and its heading error stayed that of a
-    uniform guess. This term is zero inside the period, so it changes nothing there.
+    uniform guess. The networks that learn use the freedom: over the training samples the
+    heading output of our ReLU networks (trained without this term) lay beyond +-period/2 for
+    17-62% of the samples and reached 1.66 periods, whole regions moved by a period, so that
+    headings pass continuously across +-pi. A bound at +-period/2 brought the cut back: the
+    ReLU_NoSAE networks, with lower validation errors, simulated far worse (mI 229 and 304
+    against 186 and 198 without the term; 1000 episodes, 50 robots / 10 targets). At +-2
+    periods the term is zero for those networks and still stops the drift.
     """
     if period is None:
         return 0.0
-    return (torch.relu(pred[:, 0].abs() - period / 2.0) ** 2).mean()
+    return (torch.relu(pred[:, 0].abs() - 2.0 * period) ** 2).mean()
 
 
 def _mse(
