@@ -336,9 +336,30 @@ def test_the_wrapped_error_holds_the_heading_output_in_its_period(toy, tmp_path,
 
     cfg = TrainConfig(net_type="SeLU_NoSAE", max_steps=400, eval_every=100, heading_error="wrapped")
     held = train(toy, cfg, out=tmp_path / "held.pt")
-    monkeypatch.setattr(nets, "_branch_penalty", lambda pred, period: 0.0)
+    monkeypatch.setattr(nets, "_branch_penalty", lambda pred, period, bound: 0.0)
     free = train(toy, cfg, out=tmp_path / "free.pt")
     assert held.per_output["validation"][0] < 0.02
     assert free.per_output["validation"][0] > 0.2
     assert np.abs(heading_outputs(tmp_path / "held.pt")).max() < 4.1
     assert np.abs(heading_outputs(tmp_path / "free.pt")).max() > 10.0
+
+
+def test_only_the_selu_networks_have_the_bound(toy, monkeypatch):
+    import swarmcore.nets as nets
+
+    seen: dict[str, set] = {}
+    real = nets._branch_penalty
+    net_type = {"now": ""}
+
+    def spy(pred, period, bound):
+        seen.setdefault(net_type["now"], set()).add(bound)
+        return real(pred, period, bound)
+
+    monkeypatch.setattr(nets, "_branch_penalty", spy)
+    for t in ("ReLU_NoSAE", "SeLU_NoSAE"):
+        net_type["now"] = t
+        train(toy, TrainConfig(net_type=t, max_steps=3, eval_every=3, heading_error="wrapped"))
+    assert seen == {"ReLU_NoSAE": {None}, "SeLU_NoSAE": {2.0}}
+    pred = torch.tensor([[4.5, 0.0], [-3.0, 1.0], [-5.0, 0.0]])
+    assert real(pred, 2.0, None) == 0.0 and real(pred, None, 2.0) == 0.0
+    assert float(real(pred, 2.0, 2.0)) == pytest.approx((0.5**2 + 0.0 + 1.0**2) / 3)

@@ -22,11 +22,22 @@ Where the paper is silent (our choices):
   instead, so that -pi + e and pi - e are close. With ``"wrapped"`` the reported errors are
   wrapped too (they are the angular errors of the ``mlp`` strategy's decisions), so they are
   not comparable with plain ones. Being periodic, the wrapped error alone lets the heading
-  output drift from one period to the next; training adds the squared excess of the output
-  beyond [-4, 4] (heading / pi: two periods) to the loss (:func:`_branch_penalty`), without
-  which SeLU_NoSAE never learnt the heading (validation error 0.18, the heading's that of a
-  uniform guess, for lr_max 3e-3 and 1e-3 alike; with it 0.013 after 3000 steps). Weighing
-  the heading more (``heading_scale=1``) was worse in simulation (see below);
+  output drift from one period to the next. The SELU networks do: without pre-training the
+  heading output reached std 16 after 500 steps and 375 after 1500, and SeLU_NoSAE never
+  learnt the heading (validation error 0.18, a uniform guess's, for lr_max 3e-3 and 1e-3
+  alike). For them the loss adds the squared excess of the heading output beyond +-2
+  periods (+-4 in heading / pi; :data:`HEADING_BOUND`, :func:`_branch_penalty`): 0.013 after
+  3000 steps. The ReLU networks are trained without the term. They use the freedom too, but
+  usefully: over the training samples their heading outputs lie beyond +-1 for 17-62% of the
+  samples and reach 3.3, whole regions moved by a period so that headings cross +-pi
+  continuously. With a bound at +-1 two ReLU_NoSAE networks reached lower validation errors
+  (0.00532, 0.00535) and simulated at mI 229 and 304 (1 and 20 episodes censored), with one
+  at +-4 (active only now and then in training, on no training sample at the end) 0.00522
+  and 263 (10 censored), against 186 and 198 without it (1000 episodes, 50 robots / 10
+  targets). Whether that is the bound or only another training trajectory (networks of
+  near-equal validation error simulate far apart) three networks cannot tell; without the
+  term a ReLU training is the one it was before. Weighing the heading more
+  (``heading_scale=1``) was worse in simulation (see below);
 * **short budgets** (the default scale, ~30k steps instead of 1e6): Eq. 3's decay 1e5 leaves
   the rate near lr_max (2.2e-3 at 30k steps), so ``lr_decay`` is scaled to the budget there.
   Measured (ReLU_NoSAE, 1.5 M samples, 30k steps, 1000 episodes of 50 robots / 10 targets,
@@ -77,6 +88,7 @@ from . import rng
 from .dataset import Dataset, Samples
 from .io import atomic_write
 from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this module's API)
+    HEADING_BOUND,
     KEEP_PROB,
     LR_DECAY,
     LR_MAX,
@@ -451,23 +463,19 @@ def _difference(pred: torch.Tensor, y: torch.Tensor, period: float | None) -> to
     return torch.cat([h, d[:, 1:]], dim=1)
 
 
-def _branch_penalty(pred: torch.Tensor, period: float | None) -> torch.Tensor | float:
-    """With the wrapped error, the squared excess of the heading output beyond +-2 periods.
+def _branch_penalty(
+    pred: torch.Tensor, period: float | None, bound: float | None
+) -> torch.Tensor | float:
+    """With the wrapped error, the squared excess of the heading output beyond +-bound periods.
 
     The wrapped error is the same for pred and pred + k * period, so nothing holds the output
     near the principal period; a SELU network without pre-training drifted away (heading
     output std 16 after 500 steps, 375 after 1500) and its heading error stayed that of a
-    uniform guess. The networks that learn use the freedom: over the training samples the
-    heading output of our ReLU networks (trained without this term) lay beyond +-period/2 for
-    17-62% of the samples and reached 1.66 periods, whole regions moved by a period, so that
-    headings pass continuously across +-pi. A bound at +-period/2 brought the cut back: the
-    ReLU_NoSAE networks, with lower validation errors, simulated far worse (mI 229 and 304
-    against 186 and 198 without the term; 1000 episodes, 50 robots / 10 targets). At +-2
-    periods the term is zero for those networks and still stops the drift.
+    uniform guess. ``bound`` is :data:`HEADING_BOUND` of the activation; None: no term.
     """
-    if period is None:
+    if period is None or bound is None:
         return 0.0
-    return (torch.relu(pred[:, 0].abs() - 2.0 * period) ** 2).mean()
+    return (torch.relu(pred[:, 0].abs() - bound * period) ** 2).mean()
 
 
 def _mse(
@@ -540,6 +548,7 @@ def train(
         xs = {s: _normalised(data, s, device) for s in ("train", "validation", "test")}  # Eq. 2
         hs = config.heading_scale
         period = 2.0 * math.pi / hs if config.heading_error == "wrapped" else None
+        bound = HEADING_BOUND[activation]
         ys = {s: torch.from_numpy(targets(data.split(s), hs)).to(device) for s in xs}
         if len(xs["train"]) == 0 or len(xs["validation"]) == 0:
             raise ParameterError("train: the training and validation splits must not be empty")
@@ -603,7 +612,7 @@ def train(
                 if layer is None:
                     pred = net(xb)
                     d = _difference(pred, ys["train"].index_select(0, idx), period)
-                    loss = (d**2).mean() + _branch_penalty(pred, period)
+                    loss = (d**2).mean() + _branch_penalty(pred, period, bound)
                 else:
                     with torch.no_grad():  # the layers below are fixed while layer k learns
                         net.eval()

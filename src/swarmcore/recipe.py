@@ -23,6 +23,11 @@ NET_TYPES = {
     "SeLU_NoSAE": ("selu", False),
     "SeLU_SAE": ("selu", True),
 }
+#: Where the paper is silent: under the wrapped heading error, the bound on the heading
+#: output, in periods either side of 0, past which the loss grows (``nets._branch_penalty``);
+#: None: no bound. SELU networks without pre-training drift away from the principal period
+#: without it; ReLU networks do not, and are trained as without it (see ``swarmcore.nets``).
+HEADING_BOUND = {"relu": None, "selu": 2.0}
 #: Eq. 3.
 LR_MAX, LR_MIN, LR_DECAY = 3e-3, 1e-6, 1e5
 #: Targets are (heading / pi, state): see :mod:`swarmcore.nets`.
