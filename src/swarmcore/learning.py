@@ -292,6 +292,11 @@ def _gfwa_run(
     ]  # fmt: skip
 
 
+def _digest(X: np.ndarray) -> str:
+    """SHA-256 of ``X`` as contiguous float64: which candidates (or which x0) a record is of."""
+    return hashlib.sha256(np.ascontiguousarray(X, dtype=np.float64).tobytes()).hexdigest()
+
+
 class _Replayed:
     """A fitness whose calls are recorded in ``checkpoint`` and replayed from it after a kill.
 
@@ -315,8 +320,8 @@ class _Replayed:
             self.calls = state["calls"]
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
-        X = np.ascontiguousarray(np.atleast_2d(X), dtype=np.float64)
-        digest = hashlib.sha256(X.tobytes()).hexdigest()
+        X = np.atleast_2d(X)
+        digest = _digest(X)
         k = self.replayed
         if k < len(self.calls):
             if self.calls[k]["x"] != digest:
@@ -348,7 +353,7 @@ def _sep_cma_run(
     trail: list[list[float]] = []
     identity = {
         "spec": {k: v for k, v in spec.items() if k != "remeasure"},
-        "x0": hashlib.sha256(np.ascontiguousarray(x0, dtype=np.float64).tobytes()).hexdigest(),
+        "x0": _digest(x0),
     }
     replayed = _Replayed(f, checkpoint, identity)
 
