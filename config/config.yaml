@@ -59,6 +59,9 @@ train:
     max_steps: 30000
     lr_decay: 7500
     heading_error: wrapped
+    # The heading output as a turn from the robot's last displacement (swarmcore/nets.py):
+    # validation error 0.0041 / 0.0038 against 0.0059 / 0.0057 measured from +x.
+    heading_frame: velocity
     eval_every: 1000
     sae_steps: 2000
 # Episodes per network for Table 3 and the choice of RNS (the paper: 3000).

@@ -237,6 +237,10 @@ def test_bad_weights_files_give_one_clear_line(tmp_path):
     nan["layers.0.bias"] = torch.full((128,), float("nan"))
     torch.save(nan, tmp_path / "nan.pt")
     cases["nan.pt"] = "NaN"
+    frame = dict(tensors)
+    frame["heading_frame"] = torch.tensor(7)
+    torch.save(frame, tmp_path / "frame.pt")
+    cases["frame.pt"] = "heading frame code 7 is not known"
     for name, pattern in cases.items():
         path = tmp_path / name
         with pytest.raises(WeightsError) as info:
@@ -303,15 +307,17 @@ def test_wrapped_heading_error_in_radians():
     assert torch.allclose(d, torch.tensor(want), atol=1e-5)
 
 
-def test_wrapped_errors_match_the_policy_headings(toy, tmp_path):
+@pytest.mark.parametrize("frame", ["absolute", "velocity"])
+def test_wrapped_errors_match_the_policy_headings(toy, tmp_path, frame):
     """The reported heading error with heading_error="wrapped" is the angular error of the
-    decisions the mlp strategy takes (Policy wraps the heading into (-pi, pi])."""
+    decisions the mlp strategy takes (Policy decodes the frame and wraps into (-pi, pi])."""
     from swarmcore.nets import Policy
 
     res = train(
-        toy, TrainConfig(max_steps=30, eval_every=10, heading_error="wrapped"),
+        toy, TrainConfig(max_steps=30, eval_every=10, heading_error="wrapped", heading_frame=frame),
         out=tmp_path / "w.pt",
     )  # fmt: skip
+    assert load_weights(tmp_path / "w.pt").heading_frame == frame
     heading, _ = Policy(load_weights(tmp_path / "w.pt")).decide(
         toy.validation.features.astype(np.float64)
     )
@@ -363,3 +369,50 @@ def test_only_the_selu_networks_have_the_bound(toy, monkeypatch):
     pred = torch.tensor([[4.5, 0.0], [-3.0, 1.0], [-5.0, 0.0]])
     assert real(pred, 2.0, None) == 0.0 and real(pred, None, 2.0) == 0.0
     assert float(real(pred, 2.0, 2.0)) == pytest.approx((0.5**2 + 0.0 + 1.0**2) / 3)
+
+
+def _features(vx: list[float], vy: list[float]) -> np.ndarray:
+    f = np.zeros((len(vx), 30), np.float32)
+    f[:, 2], f[:, 3] = vx, vy
+    return f
+
+
+def test_the_velocity_frame_makes_the_heading_a_turn():
+    """Hand-worked: the heading target is the turn from the last displacement, wrapped, and
+    +x is the reference of a robot that did not move."""
+    f = _features([1.0, -1.0, 0.0, 0.0], [1.0, 0.0, 0.0, -2.0])
+    heading = np.array([np.pi / 2, -3.0, 1.0, np.pi], np.float32)
+    z = np.zeros(4, np.int16)
+    s = Samples(f, heading, np.array([-1, 1, 0, -1], np.int8), z.astype(np.int32),
+                z.astype(np.int32), z + 1, z)  # fmt: skip
+    want_turn = [np.pi / 4, np.pi - 3.0, 1.0, -np.pi / 2]  # -3 from pi: +0.14; pi from -pi/2
+    y = targets(s, np.pi, "velocity")
+    assert np.allclose(y[:, 0] * np.pi, want_turn, atol=1e-6)
+    assert np.array_equal(y[:, 1], [-1, 1, 0, -1])
+    assert np.allclose(targets(s, np.pi)[:, 0] * np.pi, heading, atol=1e-6)  # absolute
+
+
+def test_the_policy_decodes_the_velocity_frame(tmp_path):
+    """A network whose outputs are constant (turn 0.25 pi, state 0.9) heads 45 degrees left
+    of each robot's last displacement, or at 45 degrees when it did not move; the frame
+    survives the weights file, and a file without it (written before) reads as absolute."""
+    from swarmcore.nets import Policy
+
+    w = Weights.from_network(FNN(), np.zeros(30), np.ones(30))
+    *hidden, (wo, bo) = w.layers
+    w.layers = [*hidden, (np.zeros_like(wo), np.array([0.25, 0.9], np.float32))]
+    w.heading_frame = "velocity"
+    back = load_weights(save_weights(tmp_path / "v.pt", w))
+    assert back.heading_frame == "velocity"
+    f = _features([0.0, -3.0, 0.0], [2.0, 0.0, 0.0]).astype(np.float64)
+    heading, state = Policy(back).decide(f)
+    assert np.allclose(heading, [0.75 * np.pi, -0.75 * np.pi, 0.25 * np.pi])
+    assert np.array_equal(state, [1, 1, 1])
+    old = {k: v for k, v in torch.load(tmp_path / "v.pt", weights_only=True).items()
+           if k != "heading_frame"}  # fmt: skip
+    torch.save(old, tmp_path / "old.pt")
+    assert load_weights(tmp_path / "old.pt").heading_frame == "absolute"
+    heading, _ = Policy(load_weights(tmp_path / "old.pt")).decide(f)
+    assert np.allclose(heading, 0.25 * np.pi)
+    with pytest.raises(ValueError, match="heading_frame='map'.*absolute, velocity"):
+        TrainConfig(heading_frame="map")

@@ -38,6 +38,23 @@ Where the paper is silent (our choices):
   near-equal validation error simulate far apart) three networks cannot tell; without the
   term a ReLU training is the one it was before. Weighing the heading more
   (``heading_scale=1``) was worse in simulation (see below);
+* **the heading frame** (``heading_frame``): ``"absolute"`` (the default) measures the heading
+  output from the map's +x axis as Table 2 states it; ``"velocity"`` from the robot's own last
+  displacement (Table 1's dims 2-3, +x for a robot that did not move), so the network outputs
+  the turn and :class:`Policy` adds the direction back. The network, its inputs and its two
+  outputs are Fig. 4's; the frame is a fixed, invertible encoding of the heading output, like
+  ``heading_scale``, and the wrapped error of a turn is exactly the wrapped error of the
+  heading it decodes to, so the reported errors keep their meaning. Why: a continuous
+  network cannot output an angle that goes once round the circle without a jump somewhere;
+  in the absolute frame 4.1% of the training targets lie within 0.14 rad of the cut at +-pi,
+  in the velocity frame 0.05% (a robot seldom reverses), and diffusion (keep the heading)
+  becomes the constant 0. Diagnosis first: with PFSMS's state decisions and the network's
+  headings a run of 400 episodes took mI 183.6, with PFSMS's headings and the network's
+  states 148.9 (PFSMS 149.7), and the network's headings in the search state alone 180.1:
+  the gap was the search heading (median error 0.12-0.24 rad with fitness > 0). Measured
+  (ReLU_NoSAE, 30k steps, the default config otherwise; 1000 episodes at 50 robots / 10
+  targets, PFSMS 155.0): validation error 0.00411 and 0.00383 (seeds 0, 1) against 0.00587
+  and 0.00573 absolute, mI 192.4 and 173.9 against 186.2 and 197.8;
 * **short budgets** (the default scale, ~30k steps instead of 1e6): Eq. 3's decay 1e5 leaves
   the rate near lr_max (2.2e-3 at 30k steps), so ``lr_decay`` is scaled to the budget there.
   Measured (ReLU_NoSAE, 1.5 M samples, 30k steps, 1000 episodes of 50 robots / 10 targets,
@@ -89,6 +106,7 @@ from .dataset import Dataset, Samples
 from .io import atomic_write
 from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this module's API)
     HEADING_BOUND,
+    HEADING_FRAMES,
     KEEP_PROB,
     LR_DECAY,
     LR_MAX,
@@ -99,6 +117,7 @@ from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this mod
     learning_rate,
     parse_net_type,
 )
+from .sensing import F_VX, F_VY
 from .world import ParameterError
 
 #: Fig. 4: input, four hidden layers, output.
@@ -190,6 +209,7 @@ class Weights:
     mean: np.ndarray  # (30,) float32, Eq. 2
     std: np.ndarray  # (30,) float32
     output_scale: np.ndarray = field(default_factory=lambda: np.array(OUTPUT_SCALE, np.float32))
+    heading_frame: str = "absolute"  # what the heading output is measured from (HEADING_FRAMES)
 
     @classmethod
     def from_network(cls, net: FNN, mean: np.ndarray, std: np.ndarray) -> Weights:
@@ -226,8 +246,9 @@ class Weights:
             )
         head = (v[: w.size].reshape(w.shape).astype(np.float32), v[w.size :].astype(np.float32))
         return Weights(
-            self.activation, [*self.layers[:-1], head], self.mean, self.std, self.output_scale
-        )
+            self.activation, [*self.layers[:-1], head], self.mean, self.std, self.output_scale,
+            self.heading_frame,
+        )  # fmt: skip
 
     def tensors(self) -> dict[str, torch.Tensor]:
         out: dict[str, torch.Tensor] = {}
@@ -238,6 +259,9 @@ class Weights:
         out["input_std"] = torch.from_numpy(np.asarray(self.std, np.float32))
         out["output_scale"] = torch.from_numpy(np.asarray(self.output_scale, np.float32))
         out["activation"] = torch.tensor(_ACTIVATION_CODE[self.activation], dtype=torch.int64)
+        out["heading_frame"] = torch.tensor(
+            HEADING_FRAMES.index(self.heading_frame), dtype=torch.int64
+        )
         out["format"] = torch.tensor(_FORMAT, dtype=torch.int64)
         return out
 
@@ -307,13 +331,25 @@ def load_weights(path: str | os.PathLike) -> Weights:
         raise WeightsError(f"weights file {path}: format {int(obj['format'])}, expected {_FORMAT}")
     if bool((obj["input_std"] <= 0).any()):
         raise WeightsError(f"weights file {path}: tensor 'input_std' has values <= 0")
+    # Files written before the heading frame existed hold no such tensor: absolute headings.
+    frame = obj.get("heading_frame", torch.tensor(0))
+    if not isinstance(frame, torch.Tensor) or frame.shape != () or frame.is_floating_point():
+        raise WeightsError(f"weights file {path}: 'heading_frame' is not an integer scalar")
+    if not 0 <= int(frame) < len(HEADING_FRAMES):
+        raise WeightsError(
+            f"weights file {path}: heading frame code {int(frame)} is not known "
+            f"(0 absolute, 1 velocity)"
+        )
 
     def arr(key: str) -> np.ndarray:
         return obj[key].detach().to(torch.float32).numpy().copy()
 
     n = len(LAYERS) - 1
     layers = [(arr(f"layers.{i}.weight"), arr(f"layers.{i}.bias")) for i in range(n)]
-    return Weights(codes[code], layers, arr("input_mean"), arr("input_std"), arr("output_scale"))
+    return Weights(
+        codes[code], layers, arr("input_mean"), arr("input_std"), arr("output_scale"),
+        HEADING_FRAMES[int(frame)],
+    )  # fmt: skip
 
 
 def _one_line(exc: BaseException) -> str:
@@ -343,6 +379,7 @@ class Policy:
         self.activation = weights.activation
         self.chunk = int(chunk)
         self.output_scale = np.asarray(weights.output_scale, np.float64)
+        self.heading_frame = weights.heading_frame
         (w0, b0), *rest = weights.layers
         mean = np.asarray(weights.mean, np.float64)
         std = np.asarray(weights.std, np.float64)
@@ -395,7 +432,10 @@ class Policy:
         x = self._x[:r]
         x.copy_(torch.from_numpy(np.ascontiguousarray(features)))  # float64 -> float32
         y = self.forward(x).numpy().astype(np.float64)
-        heading = wrap(y[:, 0] * self.output_scale[0])
+        heading = y[:, 0] * self.output_scale[0]
+        if self.heading_frame == "velocity":
+            heading += heading_reference(features)
+        heading = wrap(heading)
         state = np.rint(np.clip(y[:, 1] * self.output_scale[1], -1.0, 1.0)).astype(np.int8)
         return heading, state
 
@@ -432,9 +472,27 @@ class TrainResult:
         return asdict(self)
 
 
-def targets(samples: Samples, heading_scale: float = OUTPUT_SCALE[0]) -> np.ndarray:
-    """(n, 2) float32: heading / heading_scale and state, the network's outputs in training."""
-    y = np.stack([samples.heading / heading_scale, samples.state.astype(np.float64)], axis=1)
+def heading_reference(features: np.ndarray) -> np.ndarray:
+    """The angle the ``"velocity"`` heading frame measures from, per feature row (float64):
+    the direction of the robot's last displacement (Table 1's dims 2-3), 0 (+x) where the
+    robot did not move."""
+    vx = np.asarray(features[..., F_VX], np.float64)
+    vy = np.asarray(features[..., F_VY], np.float64)
+    return np.where((vx != 0.0) | (vy != 0.0), np.arctan2(vy, vx), 0.0)
+
+
+def targets(
+    samples: Samples, heading_scale: float = OUTPUT_SCALE[0], heading_frame: str = "absolute"
+) -> np.ndarray:
+    """(n, 2) float32: heading / heading_scale and state, the network's outputs in training.
+
+    In the ``"velocity"`` frame the heading is the turn from :func:`heading_reference`, wrapped
+    into (-pi, pi]: the wrapped error of a turn is that of the heading it decodes to.
+    """
+    heading = samples.heading  # float32: heading / heading_scale as before the frame existed
+    if heading_frame == "velocity":
+        heading = wrap(heading.astype(np.float64) - heading_reference(samples.features))
+    y = np.stack([heading / heading_scale, samples.state.astype(np.float64)], axis=1)
     return y.astype(np.float32)
 
 
@@ -549,7 +607,8 @@ def train(
         hs = config.heading_scale
         period = 2.0 * math.pi / hs if config.heading_error == "wrapped" else None
         bound = HEADING_BOUND[activation]
-        ys = {s: torch.from_numpy(targets(data.split(s), hs)).to(device) for s in xs}
+        frame = config.heading_frame
+        ys = {s: torch.from_numpy(targets(data.split(s), hs, frame)).to(device) for s in xs}
         if len(xs["train"]) == 0 or len(xs["validation"]) == 0:
             raise ParameterError("train: the training and validation splits must not be empty")
         # Three streams from the seed: initial weights, batches, dropout masks.
@@ -663,6 +722,7 @@ def train(
         if out is not None:
             weights = Weights.from_network(best, data.mean, data.std)
             weights.output_scale = np.array([hs, 1.0], np.float32)
+            weights.heading_frame = frame
             save_weights(out, weights)
     radians = {s: (v[0] * hs**2 + v[1]) / 2.0 for s, v in per.items()}
     return TrainResult(

@@ -32,6 +32,10 @@ HEADING_BOUND = {"relu": None, "selu": 2.0}
 LR_MAX, LR_MIN, LR_DECAY = 3e-3, 1e-6, 1e5
 #: Targets are (heading / pi, state): see :mod:`swarmcore.nets`.
 OUTPUT_SCALE = (math.pi, 1.0)
+#: What the heading output is measured from (where the paper is silent, see
+#: :mod:`swarmcore.nets`): "absolute", the map's +x axis; "velocity", the robot's own last
+#: displacement (Table 1's dims 2-3; +x when it did not move), i.e. the output is a turn.
+HEADING_FRAMES = ("absolute", "velocity")
 
 
 def parse_net_type(name: str) -> tuple[str, bool]:
@@ -65,6 +69,7 @@ class TrainConfig:
     sae_steps: int = 20_000  # per hidden layer, SAE types only (the paper is silent)
     heading_scale: float = OUTPUT_SCALE[0]  # the heading target is heading / heading_scale
     heading_error: str = "plain"  # "plain" (pred - y) or "wrapped" (the angular difference)
+    heading_frame: str = "absolute"  # one of HEADING_FRAMES
     threads: int = 1
     device: str | None = None  # None: CUDA when present, else CPU
 
@@ -80,6 +85,11 @@ class TrainConfig:
         if self.heading_error not in ("plain", "wrapped"):
             raise ParameterError(
                 f"heading_error={self.heading_error!r} is not known (allowed: plain, wrapped)"
+            )
+        if self.heading_frame not in HEADING_FRAMES:
+            raise ParameterError(
+                f"heading_frame={self.heading_frame!r} is not known "
+                f"(allowed: {', '.join(HEADING_FRAMES)})"
             )
         if not self.heading_scale > 0:
             raise ParameterError(f"heading_scale={self.heading_scale} is out of range (> 0)")

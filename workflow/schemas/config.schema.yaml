@@ -220,7 +220,8 @@ properties:
       config:
         description: >
           TrainConfig fields: max_steps, batch, lr_max, lr_min, lr_decay, eval_every, patience,
-          sae_steps, heading_scale, heading_error (swarmcore/nets.py documents each).
+          sae_steps, heading_scale, heading_error, heading_frame (swarmcore/nets.py documents
+          each).
         type: object
         propertyNames:
           pattern: "^[a-z][a-z_]{0,31}$"
