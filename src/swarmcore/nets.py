@@ -338,7 +338,7 @@ def load_weights(path: str | os.PathLike) -> Weights:
     if not 0 <= int(frame) < len(HEADING_FRAMES):
         raise WeightsError(
             f"weights file {path}: heading frame code {int(frame)} is not known "
-            f"({', '.join(f'{i} {name}' for i, name in enumerate(HEADING_FRAMES))})"
+            f"(0 absolute, 1 velocity)"
         )
 
     def arr(key: str) -> np.ndarray:
