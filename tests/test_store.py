@@ -219,6 +219,80 @@ def test_fingerprint_lists_third_party_versions_and_extra_files(tmp_path):
     assert fp.fingerprint(["swarmcore.experiments:run_cell"], [script]) != a
 
 
+REGISTRY_PKG = {
+    "__init__.py": "",
+    "strategies/__init__.py": """
+        class Strategy:
+            pass
+
+        from .fast import Fast
+        from .slow import Slow
+
+        REGISTRY = {"fast": Fast, "slow": Slow}
+
+        def make(name):
+            return REGISTRY[name]()
+    """,
+    "strategies/fast.py": """
+        from . import Strategy
+
+        class Fast(Strategy):
+            step = 2
+    """,
+    "strategies/slow.py": """
+        from . import Strategy
+
+        class Slow(Strategy):
+            step = 1
+    """,
+    "experiments.py": """
+        from .strategies import make
+
+        def run_cell(name):
+            return make(name).step
+    """,
+}
+REGISTRY_PKG = {name: textwrap.dedent(text) for name, text in REGISTRY_PKG.items()}
+
+
+def registry_fingerprints(root: Path) -> dict[str, str]:
+    fp = store.CodeFingerprinter(root)
+    shallow = ["swarmcore.strategies:REGISTRY"]
+    return {
+        "whole": fp.fingerprint(["swarmcore.experiments:run_cell"]),
+        "fast": fp.fingerprint(
+            ["swarmcore.experiments:run_cell", "swarmcore.strategies.fast:Fast"], shallow=shallow
+        ),
+        "slow": fp.fingerprint(
+            ["swarmcore.experiments:run_cell", "swarmcore.strategies.slow:Slow"], shallow=shallow
+        ),
+    }
+
+
+def test_a_shallow_registry_keys_each_strategy_by_its_own_code(tmp_path):
+    before = registry_fingerprints(make_pkg(tmp_path / "a", REGISTRY_PKG))
+    assert len(set(before.values())) == 3
+    # an edit to one strategy rekeys the stages that run it, and the whole registry's
+    slow = dict(REGISTRY_PKG, **{"strategies/slow.py": REGISTRY_PKG["strategies/slow.py"].replace(
+        "step = 1", "step = 3")})  # fmt: skip
+    after = registry_fingerprints(make_pkg(tmp_path / "b", slow))
+    assert after["slow"] != before["slow"] and after["whole"] != before["whole"]
+    assert after["fast"] == before["fast"]
+    # the base class every strategy uses counts for each
+    base = dict(REGISTRY_PKG, **{"strategies/__init__.py": REGISTRY_PKG[
+        "strategies/__init__.py"].replace("    pass", "    step = 0")})  # fmt: skip
+    after = registry_fingerprints(make_pkg(tmp_path / "c", base))
+    assert all(after[k] != before[k] for k in before)
+    # the registry's own statement is hashed: pointing a name at another class rekeys
+    swap = dict(REGISTRY_PKG, **{"strategies/__init__.py": REGISTRY_PKG[
+        "strategies/__init__.py"].replace('"fast": Fast', '"fast": Slow')})  # fmt: skip
+    after = registry_fingerprints(make_pkg(tmp_path / "d", swap))
+    assert after["fast"] != before["fast"]
+    with pytest.raises(ValueError, match="not 'module:name'"):
+        store.CodeFingerprinter(tmp_path / "a").describe(["swarmcore.experiments:run_cell"],
+                                                         ["swarmcore.strategies"])  # fmt: skip
+
+
 def test_real_stages_fingerprint_the_code_they_run():
     fp = store.CodeFingerprinter(REPO / "src")
     cell = fp.describe(["swarmcore.experiments:run_cell"])["modules"]
@@ -342,6 +416,59 @@ def test_plan_changes_only_what_a_key_reaches():
     assert [a.key for a in experiments.plan(workers, repo=REPO).store] == [
         a.key for a in base.store
     ]
+
+
+def _copy_checkout(dst: Path) -> Path:
+    """The files a plan reads: the code, the adapters, the notebook, the paper's values."""
+    for sub in ("src/swarmcore", "workflow/scripts", "workflow/notebooks", "config/paper_values"):
+        shutil.copytree(REPO / sub, dst / sub, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(REPO / "README.md", dst / "README.md")
+    return dst
+
+
+def _keys(p: experiments.Plan) -> dict[str, dict[str, str]]:
+    """Per rule: what each artefact is (its strategy or params) -> its key."""
+    out: dict[str, dict[str, str]] = {}
+    for a in p.store:
+        what = json.dumps(a.params, sort_keys=True)
+        out.setdefault(a.rule, {})[what] = a.key
+    return out
+
+
+def test_an_edit_to_one_strategy_reruns_only_what_runs_it(tmp_path):
+    cfg = load_config("smoke.yaml")
+    cfg["strategies"] = ["pfsms", "rpso", "tfs", "rns", "rnse"]
+    base = _keys(experiments.plan(cfg, repo=REPO))
+
+    def edited(name: str, path: str, old: str, new: str) -> dict[str, dict[str, str]]:
+        root = _copy_checkout(tmp_path / name)
+        f = root / path
+        assert old in f.read_text()
+        f.write_text(f.read_text().replace(old, new, 1))
+        return _keys(experiments.plan(cfg, repo=root))
+
+    def cells_changed(keys: dict[str, dict[str, str]]) -> set[str]:
+        return {
+            json.loads(what)["strategy"]
+            for what, key in keys["cell"].items()
+            if base["cell"].get(what) != key
+        }
+
+    rpso = edited("rpso", "src/swarmcore/strategies/rpso.py", 'float(p["c3"])',
+                  'float(p["c3"]) + 0.0')  # fmt: skip
+    assert cells_changed(rpso) == {"rpso"}
+    for rule in ("dataset", "train", "evolve"):
+        assert rpso[rule] == base[rule], rule
+    # the network's inference reruns the learned strategies' cells and the evolution only
+    nets = edited("nets", "src/swarmcore/nets.py", "def decide(self", "def decide(self, *_a")
+    assert cells_changed(nets) == {"mlp", "rns", "rnse"}
+    assert nets["dataset"] == base["dataset"] and nets["train"] == base["train"]
+    assert nets["evolve"] != base["evolve"]
+    # the target strategy reruns its data set, so every training and everything after them
+    pfsms = edited("pfsms", "src/swarmcore/strategies/pfsms.py", "pd = 0.0 if", "pd = 0.0 + 0.0 if")
+    assert pfsms["dataset"] != base["dataset"]
+    assert all(pfsms["train"][w] != k for w, k in base["train"].items())
+    assert cells_changed(pfsms) == {"pfsms", "mlp", "rns", "rnse"}
 
 
 def test_plan_rejects_unknown_strategies_and_parameters():
@@ -488,3 +615,18 @@ def test_a_job_refuses_to_run_code_other_than_its_key_names(tmp_path):
         experiments.CodeChangedError, match="rule sweep_table changed since planning"
     ):
         experiments.check_code("sweep_table", planned, tmp_path, "since planning")
+    # a cell checks the code of its own strategy: an edit to another one does not stop it
+    rpso = {"strategy": "rpso"}
+    planned = experiments.stage_fingerprints(tmp_path, ["cell/rpso"])["cell/rpso"]
+    experiments.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    f = tmp_path / "src/swarmcore/strategies/tfs.py"
+    f.write_text(
+        f.read_text().replace("class TFS(Strategy):", "class TFS(Strategy):\n    x = 1", 1)
+    )
+    experiments.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    f = tmp_path / "src/swarmcore/strategies/pso.py"
+    f.write_text(f.read_text() + "\nSLOT_EXTRA = 14\n")
+    with pytest.raises(experiments.CodeChangedError, match="rule cell changed"):
+        experiments.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    with pytest.raises(experiments.ConfigError, match="names no strategy"):
+        experiments.check_code("cell", planned, tmp_path, "since planning")

@@ -58,6 +58,9 @@ SPLIT_LABEL = 21  # the permutation of maps into splits
 
 SPLITS = ("train", "validation", "test")
 
+#: The strategy whose decisions are recorded (the paper's "target strategy", §4.2.1).
+TARGET_STRATEGY = "pfsms"
+
 #: The float32 just below pi: headings are stored in (-pi, pi] also after rounding to float32.
 _PI32 = np.nextafter(np.float32(np.pi), np.float32(0.0))
 
@@ -369,7 +372,7 @@ def build_dataset(
     first_map: int = 0,
     maps_per_task: int = 50,
     world: World | None = None,
-    strategy: str | Strategy = "pfsms",
+    strategy: str | Strategy = TARGET_STRATEGY,
     workers: int = 2,
     max_maps: int = 10_000_000,
 ) -> Dataset:

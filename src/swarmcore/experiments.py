@@ -538,22 +538,78 @@ WORLD_FIGURES = {"fig2": False, "fig8": True}  # name -> with obstacles
 BOUND_FIGURES = ("fig6", "fig10")
 
 
+#: Rules that run one strategy, and the strategy a job's spec runs. Their code is
+#: fingerprinted per strategy, as ``rule/strategy``: the rule's functions and that strategy's
+#: class, with the registry hashed as written but not followed (DESIGN.md §7: an edit to RPSO
+#: reruns RPSO's cells, not PFSMS's data set and everything trained on it).
+STRATEGY_RULES = ("cell", "dataset", "evolve")
+#: What the registry lookup (swarmcore.strategies.make) would otherwise pull in whole.
+REGISTRY_ENTRY = "swarmcore.strategies:REGISTRY"
+
+
+def code_stage(rule: str, spec: Mapping[str, Any] | None = None) -> str:
+    """The name a job's code is fingerprinted under: ``rule``, or ``rule/strategy`` for the
+    rules of :data:`STRATEGY_RULES` (the learned strategies are the ``mlp`` strategy)."""
+    if rule not in STRATEGY_RULES:
+        return rule
+    if rule == "evolve":
+        name = "mlp"
+    elif rule == "dataset":
+        from .dataset import TARGET_STRATEGY
+
+        name = (spec or {}).get("strategy", TARGET_STRATEGY)
+    else:
+        if spec is None or "strategy" not in spec:
+            raise ConfigError(f"{rule}: the job's spec names no strategy")
+        name = spec["strategy"]
+    return f"{rule}/{'mlp' if name in LEARNED else name}"
+
+
+def stage_entries(stage: str) -> tuple[list[str], str, list[str]]:
+    """Entries, adapter script and shallow names of a stage (a rule or ``rule/strategy``)."""
+    from .strategies import REGISTRY
+
+    rule, _, strategy = stage.partition("/")
+    entries, script = STAGE_CODE[rule]
+    if not strategy:
+        return list(entries), script, []
+    if rule not in STRATEGY_RULES or strategy not in REGISTRY:
+        raise ConfigError(f"code stage {stage!r}: not a rule of {STRATEGY_RULES} and a strategy")
+    cls = REGISTRY[strategy]
+    return [*entries, f"{cls.__module__}:{cls.__name__}"], script, [REGISTRY_ENTRY]
+
+
+class StageCode(dict[str, str]):
+    """Code fingerprints by stage name (:func:`code_stage`), computed on first use from the
+    checkout ``repo`` with one shared :class:`~swarmcore.store.CodeFingerprinter`."""
+
+    def __init__(self, repo: str | os.PathLike) -> None:
+        super().__init__()
+        self.repo = Path(repo)
+        self.fp = store.CodeFingerprinter(self.repo / "src")
+
+    def script(self, stage: str) -> Path:
+        return self.repo / "workflow" / "scripts" / stage_entries(stage)[1]
+
+    def __missing__(self, stage: str) -> str:
+        entries, _, shallow = stage_entries(stage)
+        self[stage] = self.fp.fingerprint(entries, [self.script(stage)], shallow)
+        return self[stage]
+
+
 def stage_fingerprints(
-    repo: str | os.PathLike, rules: Sequence[str] | None = None, *, stamp: dict | None = None
+    repo: str | os.PathLike, stages: Sequence[str] | None = None, *, stamp: dict | None = None
 ) -> dict[str, str]:
-    """The code fingerprint of each rule of :data:`STAGE_CODE`, read from the checkout ``repo``.
+    """The code fingerprint of each stage (a rule of :data:`STAGE_CODE`, or ``rule/strategy``
+    for :data:`STRATEGY_RULES`), read from the checkout ``repo``; all rules by default (the
+    strategy rules then over every strategy).
 
     A ``stamp`` dict, if given, is filled with (mtime, size) of every file read.
     """
-    repo = Path(repo)
-    fp = store.CodeFingerprinter(repo / "src")
-    scripts = repo / "workflow" / "scripts"
-    out = {
-        rule: fp.fingerprint(STAGE_CODE[rule][0], [scripts / STAGE_CODE[rule][1]])
-        for rule in (STAGE_CODE if rules is None else rules)
-    }
+    code = StageCode(repo)
+    out = {stage: code[stage] for stage in (STAGE_CODE if stages is None else stages)}
     if stamp is not None:
-        files = fp.files_read() + [scripts / STAGE_CODE[r][1] for r in out]
+        files = code.fp.files_read() + [code.script(s) for s in out]
         stamp.update(_stamp(files))
     return out
 
@@ -571,14 +627,20 @@ class CodeChangedError(RuntimeError):
 
 
 def check_code(
-    rule: str, expected: str, repo: str | os.PathLike, when: str, stamp: dict | None = None
+    rule: str,
+    expected: str,
+    repo: str | os.PathLike,
+    when: str,
+    stamp: dict | None = None,
+    spec: Mapping[str, Any] | None = None,
 ) -> dict[str, tuple[int, int]]:
     """Raise :class:`CodeChangedError` unless the code of ``rule`` has the fingerprint ``expected``.
 
     Jobs check it when they start and before they write provenance, so that an artefact's key
-    always names the code that made it, even when the source is edited during a run. Returns
-    a stamp of the files read; given that stamp back, a later check whose files are all
-    untouched is a few ``stat`` calls.
+    always names the code that made it, even when the source is edited during a run. ``spec``
+    is the job's (it names the strategy of the rules that run one, :func:`code_stage`).
+    Returns a stamp of the files read; given that stamp back, a later check whose files are
+    all untouched is a few ``stat`` calls.
     """
     if stamp:
         try:
@@ -587,7 +649,8 @@ def check_code(
         except OSError:
             pass
     new_stamp: dict[str, tuple[int, int]] = {}
-    now = stage_fingerprints(repo, [rule], stamp=new_stamp)[rule]
+    stage = code_stage(rule, spec)
+    now = stage_fingerprints(repo, [stage], stamp=new_stamp)[stage]
     if now != expected:
         raise CodeChangedError(
             f"the swarmcore code of rule {rule} changed {when} (fingerprint {expected[:12]} when "
@@ -669,7 +732,7 @@ def _plan_learning(
             "dataset",
             ds_cfg,
             {},
-            code["dataset"],
+            code[code_stage("dataset", ds_cfg)],
             {"dataset": "dataset.npz", "summary": "summary.json"},
             seeds={
                 "seed": ds_cfg["seed"],
@@ -756,7 +819,7 @@ def _plan_learning(
                     "evolve",
                     spec,
                     {"weights": rns},
-                    code["evolve"],
+                    code[code_stage("evolve")],
                     {"weights": "weights.pt", "history": "history.csv", "summary": "summary.json"},
                     seeds={
                         "seed": spec["seed"],
@@ -838,7 +901,7 @@ def plan(
     relative to it (Snakemake's working directory).
     """
     repo = Path(repo)
-    code = stage_fingerprints(repo)
+    code = StageCode(repo)
     paper_dir = Path("config/paper_values")
 
     def paper(name: str) -> store.Source:
@@ -884,7 +947,7 @@ def plan(
                 "cell",
                 params,
                 inputs,
-                code["cell"],
+                code[code_stage("cell", params)],
                 {"episodes": "episodes.csv"},
                 seeds=seeds,
                 root=root,

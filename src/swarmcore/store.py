@@ -296,13 +296,19 @@ class CodeFingerprinter:
 
     The tree is read from ``src_root`` (not from the imported package), so that a copy of
     the repository is fingerprinted from its own files.
+
+    ``shallow`` names (``"swarmcore.strategies:REGISTRY"``) count as written but are not
+    followed: a registry's own statement is hashed, the classes it lists are not. A stage that
+    runs one strategy lists that strategy's class as an entry instead (see
+    :func:`swarmcore.experiments.stage_fingerprints`), so that an edit to one strategy does not
+    rekey the stages that run another.
     """
 
     def __init__(self, src_root: str | os.PathLike, package: str = "swarmcore") -> None:
         self.src_root = Path(src_root)
         self.package = package
         self._modules: dict[str, _Module] = {}
-        self._items: dict[tuple[str, str | None], tuple[str, list, set[str]]] = {}
+        self._items: dict[tuple[str, str | None, frozenset[str]], tuple[str, list, set[str]]] = {}
         self._statements: dict[tuple[str, int], tuple[str, list, list[str]]] = {}
 
     # -- module loading -----------------------------------------------------------------
@@ -374,7 +380,7 @@ class CodeFingerprinter:
 
     # -- selection ------------------------------------------------------------------------
 
-    def _select(self, mod: _Module, function: str | None) -> list[int]:
+    def _select(self, mod: _Module, function: str | None, shallow: frozenset[str]) -> list[int]:
         if function is None:
             return list(range(len(mod.statements)))
         if function not in mod.binders:
@@ -388,21 +394,23 @@ class CodeFingerprinter:
                 continue
             seen.add(n)
             for i in mod.binders[n]:
-                if i not in chosen:
-                    chosen.add(i)
-                todo.extend(_referenced_names(mod.statements[i]))
+                chosen.add(i)
+                if n not in shallow:
+                    todo.extend(_referenced_names(mod.statements[i]))
         return sorted(chosen)
 
     def _item(
-        self, name: str, fn: str | None
+        self, name: str, fn: str | None, shallow: frozenset[str] = frozenset()
     ) -> tuple[str, list[tuple[str, str | None]], set[str]]:
         """One entry's code hash, the swarmcore entries it imports, its third-party packages.
 
-        Memoised: the stages of a plan share most of their code, so each entry is walked once.
+        ``shallow``: this module's names that are hashed but not followed. Memoised: the
+        stages of a plan share most of their code, so each entry is walked once.
         """
-        if (name, fn) not in self._items:
+        memo = (name, fn, shallow)
+        if memo not in self._items:
             mod = self._load(name)
-            idx = self._select(mod, fn)
+            idx = self._select(mod, fn, shallow)
             digest = sha256_text("\n".join(self._statement(mod, i)[0] for i in idx))
             ours: list[tuple[str, str | None]] = []
             theirs: set[str] = set()
@@ -410,8 +418,8 @@ class CodeFingerprinter:
                 o, t = self._statement(mod, i)[1:]
                 ours.extend(o)
                 theirs.update(t)
-            self._items[(name, fn)] = (digest, ours, theirs)
-        return self._items[(name, fn)]
+            self._items[memo] = (digest, ours, theirs)
+        return self._items[memo]
 
     def _statement(
         self, mod: _Module, i: int
@@ -428,8 +436,20 @@ class CodeFingerprinter:
             self._statements[(mod.name, i)] = (_dump(mod.statements[i]), ours, theirs)
         return self._statements[(mod.name, i)]
 
-    def describe(self, entries: Sequence[str]) -> dict[str, Any]:
-        """What a fingerprint covers: per module the hash of the covered code, and packages."""
+    def describe(self, entries: Sequence[str], shallow: Sequence[str] = ()) -> dict[str, Any]:
+        """What a fingerprint covers: per module the hash of the covered code, and packages.
+
+        ``shallow``: ``"module:name"`` entries hashed as written but not followed (a module
+        covered whole is covered whole, so a shallow name can only add coverage, never hide
+        it).
+        """
+        per_module: dict[str, set[str]] = {}
+        for e in shallow:
+            mod_name, _, name = e.partition(":")
+            if not name:
+                raise ValueError(f"shallow entry {e!r} is not 'module:name'")
+            per_module.setdefault(mod_name, set()).add(name)
+        frozen = {m: frozenset(n) for m, n in per_module.items()}
         covered: dict[str, str] = {}
         third: set[str] = set()
         todo: list[tuple[str, str | None]] = []
@@ -443,24 +463,32 @@ class CodeFingerprinter:
                 continue
             done.add(item)
             name, fn = item
-            digest, ours, theirs = self._item(name, fn)
+            digest, ours, theirs = self._item(name, fn, frozen.get(name, frozenset()))
             covered[name if fn is None else f"{name}:{fn}"] = digest
             todo.extend(ours)
             third.update(theirs)
         # a module covered whole makes its partial entries redundant, but harmless
-        return {
+        doc: dict[str, Any] = {
             "modules": dict(sorted(covered.items())),
             "packages": _versions(sorted(third)),
             "python": f"{sys.version_info.major}.{sys.version_info.minor}",
         }
+        if shallow:
+            doc["shallow"] = sorted(shallow)
+        return doc
 
     def files_read(self) -> list[Path]:
         """The source files this fingerprinter has parsed so far."""
         return sorted(m.path for m in self._modules.values())
 
-    def fingerprint(self, entries: Sequence[str], files: Iterable[str | os.PathLike] = ()) -> str:
+    def fingerprint(
+        self,
+        entries: Sequence[str],
+        files: Iterable[str | os.PathLike] = (),
+        shallow: Sequence[str] = (),
+    ) -> str:
         """SHA-256 of :meth:`describe` plus the normalised AST of extra ``files`` (adapters)."""
-        doc = self.describe(entries)
+        doc = self.describe(entries, shallow)
         doc["files"] = {Path(f).name: file_fingerprint(f) for f in sorted(map(str, files))}
         return sha256_text(canonical_json(doc))
 

@@ -39,12 +39,16 @@ def stage(smk: Any) -> Iterator[Any]:
     )
     from swarmcore import experiments, store
 
-    stamp = experiments.check_code(smk.rule, smk.params.code, SRC.parent, "since it was planned")
+    stamp = experiments.check_code(
+        smk.rule, smk.params.code, SRC.parent, "since it was planned", spec=smk.params.spec
+    )
     started = store.now()
     t0 = time.perf_counter()
     logging.info("rule %s, key %s, %d thread(s)", smk.rule, smk.params.key, threads)
     yield smk.params
-    experiments.check_code(smk.rule, smk.params.code, SRC.parent, "while the job ran", stamp)
+    experiments.check_code(
+        smk.rule, smk.params.code, SRC.parent, "while the job ran", stamp, spec=smk.params.spec
+    )
     outputs = [f for name, f in smk.output.items() if name != "provenance"]
     store.write_provenance(
         smk.output.provenance,
