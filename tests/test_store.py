@@ -630,3 +630,6 @@ def test_a_job_refuses_to_run_code_other_than_its_key_names(tmp_path):
         experiments.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
     with pytest.raises(experiments.ConfigError, match="names no strategy"):
         experiments.check_code("cell", planned, tmp_path, "since planning")
+    for bad in ("cell/nosuch", "train/rpso"):
+        with pytest.raises(experiments.ConfigError, match="is not a strategy or"):
+            experiments.stage_fingerprints(tmp_path, [bad])

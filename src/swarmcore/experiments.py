@@ -538,9 +538,9 @@ WORLD_FIGURES = {"fig2": False, "fig8": True}  # name -> with obstacles
 BOUND_FIGURES = ("fig6", "fig10")
 
 
-#: Rules that run one strategy, and the strategy a job's spec runs. Their code is
-#: fingerprinted per strategy, as ``rule/strategy``: the rule's functions and that strategy's
-#: class, with the registry hashed as written but not followed (DESIGN.md §7: an edit to RPSO
+#: Rules that run one strategy. Their code is fingerprinted per strategy, as
+#: ``rule/strategy`` (:func:`code_stage`): the rule's functions and that strategy's class,
+#: with the registry hashed as written but not followed (DESIGN.md §7: an edit to RPSO
 #: reruns RPSO's cells, not PFSMS's data set and everything trained on it).
 STRATEGY_RULES = ("cell", "dataset", "evolve")
 #: What the registry lookup (swarmcore.strategies.make) would otherwise pull in whole.
@@ -574,7 +574,10 @@ def stage_entries(stage: str) -> tuple[list[str], str, list[str]]:
     if not strategy:
         return list(entries), script, []
     if rule not in STRATEGY_RULES or strategy not in REGISTRY:
-        raise ConfigError(f"code stage {stage!r}: not a rule of {STRATEGY_RULES} and a strategy")
+        raise ConfigError(
+            f"code stage {stage!r}: {strategy!r} is not a strategy or {rule!r} does not run one "
+            f"(rules that do: {', '.join(STRATEGY_RULES)})"
+        )
     cls = REGISTRY[strategy]
     return [*entries, f"{cls.__module__}:{cls.__name__}"], script, [REGISTRY_ENTRY]
 
@@ -601,8 +604,8 @@ def stage_fingerprints(
     repo: str | os.PathLike, stages: Sequence[str] | None = None, *, stamp: dict | None = None
 ) -> dict[str, str]:
     """The code fingerprint of each stage (a rule of :data:`STAGE_CODE`, or ``rule/strategy``
-    for :data:`STRATEGY_RULES`), read from the checkout ``repo``; all rules by default (the
-    strategy rules then over every strategy).
+    for :data:`STRATEGY_RULES`), read from the checkout ``repo``; by default every rule,
+    the strategy rules as a whole (their code with every strategy).
 
     A ``stamp`` dict, if given, is filled with (mtime, size) of every file read.
     """
