@@ -300,7 +300,7 @@ class CodeFingerprinter:
     ``shallow`` names (``"swarmcore.strategies:REGISTRY"``) count as written but are not
     followed: a registry's own statement is hashed, the classes it lists are not. A stage that
     runs one strategy lists that strategy's class as an entry instead (see
-    :func:`swarmcore.experiments.stage_fingerprints`), so that an edit to one strategy does not
+    :func:`swarmcore.experiments.stage_entries`), so that an edit to one strategy does not
     rekey the stages that run another.
     """
 
