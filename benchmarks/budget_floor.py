@@ -50,10 +50,10 @@ import yaml
 from swarmcore import experiments
 from swarmcore.bench import bench_strategy
 from swarmcore.nets import LAYERS, load_weights
+from swarmcore.recipe import TrainConfig, parse_net_type
 from swarmcore.strategies.mlp import _bare_forward
 
-BATCH = 500  # §4.2.3's batch
-SUPERVISED = {"ReLU_NoSAE", "SeLU_NoSAE"}  # no layer-wise phases before the supervised one
+BATCH = TrainConfig().batch  # §4.2.3's batch
 
 
 def _rows_of(csv_path: Path, robots: int) -> int:
@@ -72,22 +72,21 @@ def count_work(config: dict, repo: Path) -> dict:
             work["missing"] += 1
             continue
         if a.rule == "cell":
-            name = a.params["strategy"]
             rows = _rows_of(out, a.params["world"]["robots"])
-            if name in experiments.LEARNED or name == "mlp":
+            if experiments.code_stage("cell", a.params) == "cell/mlp":  # RNS, RNSE, Table 3
                 work["cell_rows"] += rows
             else:
-                hand[name] += rows
+                hand[a.params["strategy"]] += rows
         elif a.rule == "train":
             t = json.loads(out.with_name("training.json").read_text())
             cfg = a.params
-            sae = 0 if t["net_type"] in SUPERVISED else (len(LAYERS) - 2) * cfg["sae_steps"]
-            supervised = t["steps"] - sae
+            _, sae = parse_net_type(t["net_type"])
+            supervised = t["steps"] - (len(LAYERS) - 2) * cfg["sae_steps"] * sae
             work["train_steps"] += supervised
             # the validation error every eval_every steps, and the three splits at the end
-            n = config["dataset"]["samples"]
-            n_val = n * 1 // 5
-            work["eval_rows"] += supervised // cfg["eval_every"] * n_val + n
+            summary = json.loads((repo / a.inputs["dataset"].path("summary")).read_text())
+            n_val = summary["samples_per_split"][1]
+            work["eval_rows"] += supervised // cfg["eval_every"] * n_val + summary["samples"]
         elif a.rule == "evolve":
             robots = a.params["world"]["robots"]
             fit = a.params["fitness"]
@@ -95,6 +94,7 @@ def count_work(config: dict, repo: Path) -> dict:
             with open(out.with_name("history.csv"), newline="") as fh:
                 hist = list(csv.DictReader(fh))
             done = 0
+            eps = rem["maps"] * rem["runs_per_map"]
             for r in hist:
                 new = int(r["evaluations"]) - done
                 done = int(r["evaluations"])
@@ -102,7 +102,6 @@ def count_work(config: dict, repo: Path) -> dict:
                     new * fit["maps"] * fit["runs_per_map"] * robots * float(r["best"])
                 )
                 if r["fresh_mI"]:
-                    eps = rem["maps"] * rem["runs_per_map"]
                     work["evolve_rows"] += eps * robots * float(r["fresh_mI"])
     work["hand_robot_steps"] = dict(hand)
     work["select_weights"] = str(repo / p.store.get("select", p.store.keys("select")[0]).path())
