@@ -26,6 +26,10 @@ defaults:
   robots: 50
   targets: 10
   collect: 10
+# Spacing of the start grid (Fig. 2's "dot array"; the paper gives none). DESIGN.md §3 chose 2;
+# 5 is ours: at 2 RPSO and A-RPSO's neighbourhoods hold most of a large swarm and they flatten
+# (README, "How we differ"). The data set's episodes start from the same grid.
+grid_spacing: 5.0
 # Obstacle cells (1 x 1) in the environment of Figs. 8 and 9.
 obstacles: 100
 # The settings of each sweep (paper §5.2-5.4).
@@ -45,6 +49,10 @@ dataset:
   share: 0.5
   balance: subsample
   per_episode: 100
+  # Beyond the paper: every robot's first decision from start grids of these populations,
+  # 64 k in all, added to the training split (swarmcore.dataset.first_decisions; README).
+  first_samples: 64000
+  first_robots: [16, 25, 36, 64, 81, 100, 144, 200]
 train:
   types: [ReLU_NoSAE, ReLU_SAE, SeLU_NoSAE, SeLU_SAE]
   # Networks per type (the paper's 10 at paper scale).

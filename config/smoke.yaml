@@ -21,7 +21,7 @@ sweeps:
   collect: [1, 10]
 # Stage 1 and 2 at toy scale: 20 k samples, one short training per type, 2 generations
 # (nested keys merge into config.yaml's).
-dataset: {samples: 20000}
+dataset: {samples: 20000, first_samples: 800}
 train:
   types: [ReLU_NoSAE, SeLU_SAE]
   networks: 1

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -20,7 +22,7 @@ from swarmcore.dataset import (
 from swarmcore.engine import Episodes, run_batch
 from swarmcore.sensing import N_FEATURES
 from swarmcore.strategies import make
-from swarmcore.world import RUN_LABEL, World
+from swarmcore.world import RUN_LABEL, ParameterError, World
 
 SEED = 3
 N = 20_000
@@ -163,3 +165,57 @@ def test_save_and_load_round_trip_and_bad_files(ds, tmp_path):
     bad.write_bytes(path.read_bytes()[:5000])
     with pytest.raises(DatasetError, match="truncated.npz"):
         load_dataset(bad)
+
+
+def _first_step(world: World, seed: int, maps: np.ndarray) -> dict[tuple[int, int], tuple]:
+    """(map, robot) -> (features, heading, next state) of PFSMS's iteration 1 on ``maps``."""
+    keys = np.array([rng.episode_keys(seed, RUN_LABEL, int(m), count=1)[0] for m in maps])
+    eps = Episodes(maps=maps, runs=np.zeros(len(maps), int), keys=keys)
+    got: dict[tuple[int, int], tuple] = {}
+
+    def recorder(step):
+        if step.it == 1:
+            for live, b in enumerate(step.episode):
+                for robot in range(step.feat.shape[1]):
+                    got[int(maps[b]), robot] = (step.feat[live, robot].astype(np.float32),
+                                                step.heading[live, robot],
+                                                step.next_state[live, robot])  # fmt: skip
+
+    run_batch(make("pfsms"), replace(world, max_iters=1), eps, seed, recorder=recorder)
+    return got
+
+
+def test_first_decisions_add_every_robots_first_step_to_the_training_split_only():
+    base = build_dataset(3000, seed=5, workers=1)
+    more = build_dataset(3000, seed=5, workers=1, first_samples=50, first_robots=(4, 9, 16))
+    for split in ("validation", "test"):
+        a, b = base.split(split), more.split(split)
+        assert np.array_equal(a.features, b.features) and np.array_equal(a.map, b.map)
+    assert np.array_equal(base.mean, more.mean) and np.array_equal(base.std, more.std)
+    n = len(base.train)
+    assert np.array_equal(more.train.features[:n], base.train.features)
+    extra = more.train.take(np.arange(n, len(more.train)))
+    assert len(extra) == 50 == more.info["first_decisions"]["samples"]
+    assert (extra.iteration == 1).all()
+    # 17, 17 and 16 decisions: 5, 2 and 1 consecutive maps after the data set's own.
+    first = base.info["maps"]
+    blocks = {4: (first, 5, 17), 9: (first + 5, 2, 17), 16: (first + 7, 1, 16)}
+    start = 0
+    for robots, (m0, n_maps, need) in blocks.items():
+        part = extra.take(np.arange(start, start + need))
+        start += need
+        assert np.array_equal(np.unique(part.map), np.arange(m0, m0 + n_maps))
+        assert (part.robot < robots).all()
+        want = _first_step(World(robots=robots), 5, np.arange(m0, m0 + n_maps))
+        for i in range(need):
+            feat, heading, state = want[int(part.map[i]), int(part.robot[i])]
+            assert np.array_equal(part.features[i], feat)
+            assert part.heading[i] == pytest.approx(heading, abs=1e-6)
+            assert part.state[i] == state
+    held_out = np.concatenate([more.validation.map, more.test.map])
+    assert not np.isin(extra.map, held_out).any()
+
+
+def test_first_decisions_need_a_population():
+    with pytest.raises(ParameterError, match="first_robots"):
+        build_dataset(3000, seed=5, first_samples=10, first_robots=())

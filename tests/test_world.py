@@ -59,12 +59,15 @@ def test_targets_fixed_by_map_seed():
     assert a.shape == (10, 2) and (a >= 0).all() and (a <= 1000).all()
 
 
-def test_start_grid_is_centred_square_with_spacing_2():
-    w = World(robots=50)
+@pytest.mark.parametrize("spacing", [2.0, 5.0])
+def test_start_grid_is_centred_square_with_its_spacing(spacing):
+    w = World(robots=50, grid_spacing=spacing)
     x, y = start_grid(w)
     assert len(x) == 50
     assert np.isclose(np.mean(np.unique(x)), 500.0)
-    assert set(np.round(np.diff(np.unique(x)), 9)) == {2.0}
+    assert set(np.round(np.diff(np.unique(x)), 9)) == {spacing}
+    assert set(np.round(np.diff(np.unique(y)), 9)) == {spacing}
+    assert len(np.unique(x)) == 8 and len(np.unique(y)) == 7  # ceil(sqrt(50)) columns
     assert len(set(zip(x, y, strict=True))) == 50
 
 

@@ -375,6 +375,8 @@ def build_dataset(
     strategy: str | Strategy = TARGET_STRATEGY,
     workers: int = 2,
     max_maps: int = 10_000_000,
+    first_samples: int = 0,
+    first_robots: tuple[int, ...] = (),
 ) -> Dataset:
     """Simulate the target strategy and build the balanced, split, normalised data set (§4.2.1).
 
@@ -383,6 +385,9 @@ def build_dataset(
     split; use a seed that no evaluation uses, so that the networks are never scored on maps
     they were trained on. Fails with :class:`ParameterError` if ``max_maps`` maps do not give
     enough samples of both kinds.
+
+    ``first_samples`` > 0 adds that many first decisions on other start grids to the training
+    split (:func:`first_decisions`; beyond the paper), after the normalisation is taken.
     """
     if samples < 1:
         raise ParameterError(f"samples={samples} is out of range (an integer >= 1)")
@@ -396,6 +401,13 @@ def build_dataset(
         raise ParameterError(f"workers={workers} is out of range (an integer >= 1)")
     if maps_per_task < 1 or runs_per_map < 1:
         raise ParameterError("maps_per_task and runs_per_map must be integers >= 1")
+    if first_samples < 0:
+        raise ParameterError(f"first_samples={first_samples} is out of range (an integer >= 0)")
+    if first_samples and (not first_robots or min(first_robots) < 1):
+        raise ParameterError(
+            f"first_robots={list(first_robots)!r} is out of range (populations >= 1, at least "
+            "one when first_samples > 0)"
+        )
     world = world or World()
     strat = make(strategy) if isinstance(strategy, str) else strategy
     n_search = int(round(samples * share))
@@ -439,6 +451,12 @@ def build_dataset(
     groups = split_by_map(all_maps, tuple(ratios), seed)
     parts = [chosen.take(np.flatnonzero(np.isin(chosen.map, g))) for g in groups]
     mean, std = normalisation(parts[0].features)
+    first = Samples.empty()
+    if first_samples:
+        first = first_decisions(
+            strat, world, seed, first_samples, tuple(first_robots), first_map + n_maps
+        )
+        parts[0] = Samples.concat([parts[0], first])
     raw = search.seen + other.seen
     info: dict[str, Any] = {
         "samples": samples,
@@ -468,12 +486,55 @@ def build_dataset(
             k: v for k, v in strat.params.items() if isinstance(v, int | float | str)
         },
         "world": world.as_dict(),
+        "first_decisions": {
+            "samples": len(first),
+            "robots": [int(n) for n in first_robots] if first_samples else [],
+            "maps": len(np.unique(first.map)),
+            "search_share": float(is_search_sample(first.features).mean()) if len(first) else 0.0,
+        },
         "seconds": round(time.perf_counter() - t0, 3),
         "workers": workers,
     }
     return Dataset(
         train=parts[0], validation=parts[1], test=parts[2], mean=mean, std=std, info=info
     )
+
+
+def first_decisions(
+    strategy: Strategy,
+    world: World,
+    seed: int,
+    samples: int,
+    robots: tuple[int, ...],
+    first_map: int,
+) -> Samples:
+    """Every robot's decision at iteration 1 from start grids of the ``robots`` populations.
+
+    Beyond the paper. §4.2.1 samples iterations 1..199 of 50-robot episodes, so a network sees
+    a start grid only in ~1/199 of its samples and never one of another size, while the sweeps
+    start 25 to 200 robots from grids (Table 4). Without these samples our RNS left its start
+    grid badly at 25 robots (mI 352.5 against PFSMS's 191.8); with them 237.2, and 172.9
+    instead of 173.9 at 50 (README, "How we differ"). ``samples`` are shared evenly among the
+    populations (the first ones get the remainder); population k runs whole episodes on the
+    consecutive maps of ``seed`` that follow the previous population's, from ``first_map`` on,
+    so that they are maps of the training split only, and keeps its first samples in (map,
+    robot) order.
+    """
+    k = len(robots)
+    parts = []
+    next_map = first_map
+    for i, n in enumerate(robots):
+        need = samples // k + (1 if i < samples % k else 0)
+        if need == 0:
+            continue
+        n_maps = -(-need // n)
+        w = replace(world, robots=int(n))
+        eps = Episodes.grid(seed, n_maps, 1, next_map)
+        s, _ = record(strategy, w, eps, seed, per_episode=int(n), max_iteration=1)
+        s = s.take(np.lexsort((s.robot, s.map))[:need])
+        parts.append(s)
+        next_map += n_maps
+    return Samples.concat(parts) if parts else Samples.empty()
 
 
 def _repeat_evenly(prio: np.ndarray, n: int) -> np.ndarray:
@@ -562,6 +623,7 @@ def _one_line(exc: BaseException) -> str:
 
 
 __all__ = [
-    "Samples", "Dataset", "DatasetError", "build_dataset", "record", "sample_plan", "split_by_map",
-    "is_search_sample", "normalisation", "normalise", "save_dataset", "load_dataset", "SPLITS",
+    "Samples", "Dataset", "DatasetError", "build_dataset", "first_decisions", "record",
+    "sample_plan", "split_by_map", "is_search_sample", "normalisation", "normalise",
+    "save_dataset", "load_dataset", "SPLITS",
 ]  # fmt: skip

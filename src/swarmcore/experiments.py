@@ -158,17 +158,17 @@ def run_cell(
     """Run one sweep cell and write ``map, run, iterations, censored`` per episode to ``out``.
 
     ``spec`` is the cell's parameters as :func:`plan` builds them: ``strategy``,
-    ``strategy_params``, ``world`` (robots, targets, collect, obstacles, max_iters), ``maps``,
-    ``runs_per_map``, ``first_map`` and ``seed``. The learned strategies (``rns``, ``rnse``
-    and the networks of Table 3, ``mlp``) are the ``mlp`` strategy on the ``weights`` file.
-    Returns the run's summary.
+    ``strategy_params``, ``world`` (robots, targets, collect, obstacles, max_iters,
+    grid_spacing), ``maps``, ``runs_per_map``, ``first_map`` and ``seed``. The learned
+    strategies (``rns``, ``rnse`` and the networks of Table 3, ``mlp``) are the ``mlp``
+    strategy on the ``weights`` file. Returns the run's summary.
     """
     from .engine import simulate, warm_up
     from .strategies import make
     from .world import World
 
     name = spec["strategy"]
-    if name in LEARNED or name == "mlp":
+    if simulated_as(name) == "mlp":
         if weights is None:
             raise ConfigError(f"cell: strategy {name!r} needs a weights file")
         strategy = make("mlp", weights=weights, **spec["strategy_params"])
@@ -562,7 +562,12 @@ def code_stage(rule: str, spec: Mapping[str, Any] | None = None) -> str:
         if spec is None or "strategy" not in spec:
             raise ConfigError(f"{rule}: the job's spec names no strategy")
         name = spec["strategy"]
-    return f"{rule}/{'mlp' if name in LEARNED else name}"
+    return f"{rule}/{simulated_as(name)}"
+
+
+def simulated_as(strategy: str) -> str:
+    """The registry strategy a config strategy runs as: the learned ones are ``mlp``."""
+    return "mlp" if strategy in LEARNED else strategy
 
 
 def stage_entries(stage: str) -> tuple[list[str], str, list[str]]:
@@ -719,7 +724,10 @@ def _plan_learning(
     from .learning import train_config
     from .world import ParameterError
 
-    ds_cfg = dict(config["dataset"])
+    # The data set's world is the sweeps' default one (50 robots, 10 targets, 10 collection
+    # times, the start grid's spacing); its episodes stop at iteration 199 whatever max_iters.
+    ds_cfg = {**config["dataset"], "world": {k: v for k, v in world_of().items()
+                                             if k not in ("obstacles", "max_iters")}}  # fmt: skip
     if int(ds_cfg["seed"]) == int(config["seed"]):
         raise ConfigError(
             f"dataset.seed: {ds_cfg['seed']} is also 'seed'; the networks would be scored on the "
@@ -923,7 +931,7 @@ def plan(
 
     def cell(
         strategy: str,
-        world: dict[str, int],
+        world: dict[str, Any],
         *,
         weights: store.Artefact | None = None,
         eps: Mapping[str, int] | None = None,
@@ -957,13 +965,14 @@ def plan(
             )
         )
 
-    def world_of(**over: int) -> dict[str, int]:
+    def world_of(**over: int) -> dict[str, Any]:
         world = {
             "robots": int(defaults["robots"]),
             "targets": int(defaults["targets"]),
             "collect": int(defaults["collect"]),
             "obstacles": 0,
             "max_iters": int(config["max_iters"]),
+            "grid_spacing": float(config["grid_spacing"]),
         }
         world.update(over)
         return world

@@ -65,10 +65,20 @@ def train_config(spec: Mapping[str, Any], threads: int = 1) -> Any:
 def make_dataset(
     spec: Mapping[str, Any], out: str | os.PathLike, summary: str | os.PathLike, workers: int = 1
 ) -> dict[str, Any]:
-    """Build the balanced, split data set of ``spec`` (build_dataset's keywords) into ``out``."""
-    from .dataset import build_dataset, save_dataset
+    """Build the balanced, split data set of ``spec`` into ``out``.
 
-    ds = build_dataset(**dict(spec), workers=int(workers))
+    ``spec`` holds build_dataset's keywords, ``world`` as a dict of World fields and
+    ``first_robots`` as a list.
+    """
+    from .dataset import build_dataset, save_dataset
+    from .world import World
+
+    kw = dict(spec)
+    if "world" in kw:
+        kw["world"] = World(**kw["world"])
+    if "first_robots" in kw:
+        kw["first_robots"] = tuple(int(n) for n in kw["first_robots"])
+    ds = build_dataset(**kw, workers=int(workers))
     save_dataset(ds, out)
     write_json(summary, ds.info)
     return ds.info

@@ -8,7 +8,7 @@ description: >
 type: object
 additionalProperties: false
 required: [seed, strategies, strategy_params, maps, runs_per_map, max_iters, workers, defaults,
-           obstacles, sweeps, dataset, train, table3, select, evolve]
+           grid_spacing, obstacles, sweeps, dataset, train, table3, select, evolve]
 
 $defs:
   settings:
@@ -117,6 +117,14 @@ properties:
         minimum: 1
         maximum: 1000
 
+  grid_spacing:
+    description: >
+      Spacing of the start grid of every episode, the data set's included (Fig. 2; the paper
+      gives none). Range 0 to 50.
+    type: number
+    minimum: 0
+    maximum: 50
+
   obstacles:
     description: >
       Obstacle cells (1 x 1) in the environment with obstacles (Figs. 8 and 9); the paper
@@ -157,7 +165,7 @@ properties:
       pairs sampled uniformly, balanced, split 3:1:1 by map.
     type: object
     additionalProperties: false
-    required: [seed, samples, share, balance, per_episode]
+    required: [seed, samples, share, balance, per_episode, first_samples, first_robots]
     properties:
       seed:
         description: >
@@ -188,6 +196,23 @@ properties:
         type: integer
         minimum: 1
         maximum: 9950
+      first_samples:
+        description: >
+          Beyond the paper: first decisions (iteration 1) from start grids of the first_robots
+          populations added to the training split, shared evenly among them; 0 adds none.
+          Range 0 to 10000000.
+        type: integer
+        minimum: 0
+        maximum: 10000000
+      first_robots:
+        description: >
+          Populations whose start grids give the first decisions, each once. Range 1 to 10000
+          each; at least one.
+        type: array
+        minItems: 1
+        maxItems: 64
+        uniqueItems: true
+        items: {type: integer, minimum: 1, maximum: 10000}
 
   train:
     description: >
