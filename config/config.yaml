@@ -63,9 +63,11 @@ train:
   # minimum within the run as it does over the paper's 1e6 steps, and the heading error is the
   # wrapped angle: measured in swarmcore/nets.py's docstring (the plain error's cut at +-pi
   # bends the robots; /4 beat /8 and /3).
+  # 60 k steps, not 30 k: RNS (ReLU_NoSAE seed 1) at 50 robots simulated at 169.6 against
+  # 175.1 after 30 k (validation 0.0039 against 0.0043; PFSMS 153.0), at 25 robots 216.6.
   config:
-    max_steps: 30000
-    lr_decay: 7500
+    max_steps: 60000
+    lr_decay: 15000
     heading_error: wrapped
     # The heading output as a turn from the robot's last displacement (swarmcore/nets.py):
     # validation error 0.0041 / 0.0038 against 0.0059 / 0.0057 measured from +x.
