@@ -34,6 +34,8 @@ def test_simulate_prints_json_summary_last_and_writes_rows(tmp_path, capsys):
         (["simulate", "--strategy", "pfsms", "--maps", "0"], "maps"),
         (["simulate", "--strategy", "pfsms", "--robots", "many"], "robots"),
         (["simulate", "--strategy", "mlp"], "weights"),
+        (["simulate", "--strategy", "pfsms", "--grid-spacing", "-1"], "grid-spacing"),
+        (["simulate", "--strategy", "pfsms", "--grid-spacing", "nan"], "grid-spacing"),
         (["bench", "--strategies", "pfsms,nosuch"], "strategies"),
     ],
 )
@@ -43,6 +45,26 @@ def test_bad_input_one_line_exit_2(args, field, capsys, tmp_path):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and field in err[0] and err[0].startswith("swarmcore: error:")
     assert not out.exists()
+
+
+def test_grid_spacing_reaches_the_world(capsys):
+    """The same episodes from a start grid of spacing 0 (all robots on one point) and 5 differ,
+    and the default is World's."""
+    from swarmcore.engine import simulate
+    from swarmcore.world import World
+
+    base = ["simulate", "--strategy", "rpso", "--robots", "9", "--targets", "2", "--maps", "2",
+            "--runs-per-map", "2", "--workers", "1"]  # fmt: skip
+    mi = {}
+    for spacing in ("0", "5", repr(World.grid_spacing), None):
+        args = base if spacing is None else [*base, "--grid-spacing", spacing]
+        assert main(args) == 0
+        mi[spacing] = json.loads(capsys.readouterr().out.strip().splitlines()[-1])["mI"]
+    want = simulate("rpso", world=World(robots=9, targets=2, grid_spacing=0.0), maps=2,
+                    runs_per_map=2, workers=1).summary()["mI"]  # fmt: skip
+    assert mi["0"] == want
+    assert mi["0"] != mi["5"]
+    assert mi[None] == mi[repr(World.grid_spacing)]
 
 
 def test_the_installed_command_exits_2_without_traceback():

@@ -10,6 +10,7 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 from .io import atomic_write
 
@@ -40,6 +41,16 @@ def _at_least(lo: int, field: str):
     return parse
 
 
+def _spacing(text: str) -> float:
+    try:
+        v = float(text)
+    except ValueError:
+        v = float("nan")
+    if not v >= 0:  # also NaN
+        raise argparse.ArgumentTypeError(f"grid-spacing must be a number >= 0, got {text!r}")
+    return v
+
+
 def _world_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--robots", type=_at_least(1, "robots"), default=50, help="population N (default 50)"
@@ -53,6 +64,10 @@ def _world_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--obstacles", type=_at_least(0, "obstacles"), default=0, help="1 x 1 obstacle cells"
     )
+    p.add_argument(
+        "--grid-spacing", type=_spacing, default=None,
+        help="spacing of the start grid (default: swarmcore.world.World's)",
+    )  # fmt: skip
     p.add_argument(
         "--seed", type=_at_least(0, "seed"), default=0, help="base seed of maps and runs"
     )
@@ -108,9 +123,8 @@ def _simulate(a: argparse.Namespace) -> None:
     if a.strategy != "mlp" and a.weights is not None:
         raise UsageError(f"--weights applies to strategy mlp only, not {a.strategy}")
     res = simulate(
-        a.strategy, robots=a.robots, targets=a.targets, collect=a.collect, obstacles=a.obstacles,
-        maps=a.maps, runs_per_map=a.runs_per_map, seed=a.seed, max_iters=a.max_iters,
-        workers=a.workers, weights=a.weights,
+        a.strategy, world=_world(a, max_iters=a.max_iters), maps=a.maps,
+        runs_per_map=a.runs_per_map, seed=a.seed, workers=a.workers, weights=a.weights,
     )  # fmt: skip
     if a.out is not None:
         import pandas as pd
@@ -127,12 +141,20 @@ def _simulate(a: argparse.Namespace) -> None:
     print(json.dumps(res.summary()))
 
 
+def _world(a: argparse.Namespace, **over: int) -> Any:
+    from .world import World
+
+    if a.grid_spacing is not None:
+        over["grid_spacing"] = a.grid_spacing
+    return World(robots=a.robots, targets=a.targets, collect=a.collect, obstacles=a.obstacles,
+                 **over)  # fmt: skip
+
+
 def _render(a: argparse.Namespace) -> None:
     from .render import render_episode, render_world
     from .strategies import make, names
-    from .world import World
 
-    world = World(robots=a.robots, targets=a.targets, collect=a.collect, obstacles=a.obstacles)
+    world = _world(a)
     if not a.gif:
         if a.weights is not None or a.strategy != "pfsms":
             raise UsageError("--strategy and --weights apply to --gif only")
