@@ -38,10 +38,10 @@ class World:
     speed: float = 5.0  # maximum distance per iteration (§3.2)
     memory: int = 10  # history records (position, fitness) kept (§3.2)
     # The start "dot array" of Fig. 2. The paper gives no spacing; DESIGN.md §3 suggested 2,
-    # but at 2 RPSO and A-RPSO flatten at large populations (a 200-robot grid 28 wide puts
-    # ~136 robots in each one's neighbourhood, so all follow one best): at 5 their population
-    # sweep deviates 5.3% / 4.3% from Table 4 on average instead of 10.1% / 10.4%, PFSMS 0.9%
-    # instead of 1.7% (README, "How we differ").
+    # but at 2 RPSO and A-RPSO flatten at large populations (from a 200-robot grid 28 wide a
+    # robot still has ~136 neighbours at iteration 20, so all follow one best): at 5 their
+    # population sweep deviates 5.3% / 4.3% from Table 4 on average instead of 10.1% /
+    # 10.4%, PFSMS 0.9% instead of 1.7% (README, "How we differ").
     grid_spacing: float = 5.0
     max_iters: int = 3000  # iteration cap; episodes that reach it are censored
     obstacles: int = 0  # 1 x 1 obstacle cells at random (Fig. 8-9)
