@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
-
 import numpy as np
 import pytest
 
@@ -119,28 +117,34 @@ def test_normalisation_uses_the_training_split_only(ds):
     assert not np.allclose(ds.mean, every.mean(axis=0), rtol=1e-6, atol=1e-7)
 
 
-def test_saved_features_equal_the_engines(ds):
-    """Re-run some recorded episodes and compare with the engine's features and PFSMS's action."""
-    s = ds.validation
-    pick = np.unique(s.map)[:6]
-    rows = np.flatnonzero(np.isin(s.map, pick))
-    world = World(max_iters=199)
-    keys = np.array([rng.episode_keys(SEED, RUN_LABEL, int(m), count=1)[0] for m in pick])
-    eps = Episodes(maps=pick, runs=np.zeros(len(pick), int), keys=keys)
-    want = {(int(s.map[r]), int(s.iteration[r]), int(s.robot[r])): r for r in rows}
-    got: dict[tuple[int, int, int], tuple] = {}
+def _engine_decisions(world: World, seed: int, maps: np.ndarray, keep) -> dict[tuple, tuple]:
+    """(map, iteration, robot) -> (features, heading, next state) of PFSMS's live robots, run 0
+    on each of ``maps``, for the keys ``keep`` accepts."""
+    keys = np.array([rng.episode_keys(seed, RUN_LABEL, int(m), count=1)[0] for m in maps])
+    eps = Episodes(maps=maps, runs=np.zeros(len(maps), int), keys=keys)
+    got: dict[tuple, tuple] = {}
 
     def recorder(step):
         for live, b in enumerate(step.episode):
             if not step.active[live]:
                 continue
             for robot in range(step.feat.shape[1]):
-                k = (int(pick[b]), step.it, robot)
-                if k in want:
-                    got[k] = (step.feat[live, robot].copy(), step.heading[live, robot],
-                              step.next_state[live, robot])  # fmt: skip
+                k = (int(maps[b]), step.it, robot)
+                if keep(k):
+                    got[k] = (step.feat[live, robot].astype(np.float32),
+                              step.heading[live, robot], step.next_state[live, robot])  # fmt: skip
 
-    run_batch(make("pfsms"), world, eps, SEED, recorder=recorder)
+    run_batch(make("pfsms"), world, eps, seed, recorder=recorder)
+    return got
+
+
+def test_saved_features_equal_the_engines(ds):
+    """Re-run some recorded episodes and compare with the engine's features and PFSMS's action."""
+    s = ds.validation
+    pick = np.unique(s.map)[:6]
+    rows = np.flatnonzero(np.isin(s.map, pick))
+    want = {(int(s.map[r]), int(s.iteration[r]), int(s.robot[r])): r for r in rows}
+    got = _engine_decisions(World(max_iters=199), SEED, pick, want.__contains__)
     assert set(got) == set(want) and len(want) > 20
     for k, r in want.items():
         feat, heading, state = got[k]
@@ -167,24 +171,6 @@ def test_save_and_load_round_trip_and_bad_files(ds, tmp_path):
         load_dataset(bad)
 
 
-def _first_step(world: World, seed: int, maps: np.ndarray) -> dict[tuple[int, int], tuple]:
-    """(map, robot) -> (features, heading, next state) of PFSMS's iteration 1 on ``maps``."""
-    keys = np.array([rng.episode_keys(seed, RUN_LABEL, int(m), count=1)[0] for m in maps])
-    eps = Episodes(maps=maps, runs=np.zeros(len(maps), int), keys=keys)
-    got: dict[tuple[int, int], tuple] = {}
-
-    def recorder(step):
-        if step.it == 1:
-            for live, b in enumerate(step.episode):
-                for robot in range(step.feat.shape[1]):
-                    got[int(maps[b]), robot] = (step.feat[live, robot].astype(np.float32),
-                                                step.heading[live, robot],
-                                                step.next_state[live, robot])  # fmt: skip
-
-    run_batch(make("pfsms"), replace(world, max_iters=1), eps, seed, recorder=recorder)
-    return got
-
-
 def test_first_decisions_add_every_robots_first_step_to_the_training_split_only():
     base = build_dataset(3000, seed=5, workers=1)
     more = build_dataset(3000, seed=5, workers=1, first_samples=50, first_robots=(4, 9, 16))
@@ -206,9 +192,10 @@ def test_first_decisions_add_every_robots_first_step_to_the_training_split_only(
         start += need
         assert np.array_equal(np.unique(part.map), np.arange(m0, m0 + n_maps))
         assert (part.robot < robots).all()
-        want = _first_step(World(robots=robots), 5, np.arange(m0, m0 + n_maps))
+        want = _engine_decisions(World(robots=robots, max_iters=1), 5,
+                                 np.arange(m0, m0 + n_maps), lambda k: k[1] == 1)  # fmt: skip
         for i in range(need):
-            feat, heading, state = want[int(part.map[i]), int(part.robot[i])]
+            feat, heading, state = want[int(part.map[i]), 1, int(part.robot[i])]
             assert np.array_equal(part.features[i], feat)
             assert part.heading[i] == pytest.approx(heading, abs=1e-6)
             assert part.state[i] == state
