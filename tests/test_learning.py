@@ -85,7 +85,8 @@ def test_table3_averages_each_type_and_puts_the_papers_row_beside(tmp_path):
     df = learning.network_table(trainings, cells, paper, tmp_path / "t3.csv", tmp_path / "n.csv")
     assert list(df["network"]) == ["SeLU_NoSAE", "ReLU_NoSAE"]  # the paper's row order
     relu = df.set_index("network").loc["ReLU_NoSAE"]
-    assert relu["networks"] == 2 and relu["vali_error"] == pytest.approx(0.2)
+    assert relu["networks"] == 2 and relu["episodes"] == 6
+    assert relu["vali_error"] == pytest.approx(0.2)
     assert relu["mI"] == pytest.approx(550.0) and relu["best_mI"] == 200.0
     assert relu["censored"] == pytest.approx(0.5) and relu["rel_mI"] == pytest.approx(175.0)
     assert relu["paper_vali_error"] == 0.4

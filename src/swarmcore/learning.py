@@ -155,8 +155,9 @@ def network_table(
     """Table 3: per network type the mean errors, mI and dI of its networks, beside the paper's.
 
     The paper's Table 3 does not say whether a type's row is one network or an average of its
-    ten; we give the mean over the type's networks (``networks`` of them) and, per network,
-    everything in ``networks_out``. mI and dI of a type are the mean of its networks' mI and dI.
+    ten; we give the mean over the type's networks (``networks`` of them, ``episodes`` in all)
+    and, per network, everything in ``networks_out``. mI and dI of a type are the mean of its
+    networks' mI and dI.
     Errors are the MSE on (heading / pi, state) and also with the heading in radians
     (``*_rad``); the paper's units are not stated. Training times are not part of the tables
     (a rebuild must give the same bytes); they are in each train job's provenance and log.
@@ -167,6 +168,7 @@ def network_table(
     cols += ["test_error_rad", "mI", "dI", "censored"]
     agg = per.groupby("network", sort=False)[cols].mean()
     agg["networks"] = per.groupby("network", sort=False).size()
+    agg["episodes"] = per.groupby("network", sort=False)["episodes"].sum()
     agg["best_mI"] = per.groupby("network", sort=False)["mI"].min()
     agg = agg.reset_index()
     ref = pd.read_csv(paper).drop(columns=["activation", "sae"], errors="ignore")

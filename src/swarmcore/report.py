@@ -9,6 +9,7 @@ the notebook shows every table and figure and calls :func:`claims`.
 from __future__ import annotations
 
 import json
+import math
 import os
 from collections.abc import Mapping
 from pathlib import Path
@@ -30,6 +31,14 @@ def _label(s: str) -> str:
 def _cell(t: pd.DataFrame, strategy: str, value: int) -> pd.Series | None:
     d = t[(t["strategy"] == strategy) & (t["value"] == value)]
     return None if d.empty else d.iloc[0]
+
+
+def _se_difference(a: pd.Series, b: pd.Series) -> float | None:
+    """Standard error of the difference of two Table-3 rows' mI, from their dI and episode
+    counts (None for a table without the ``episodes`` column)."""
+    if "episodes" not in a or "episodes" not in b:
+        return None
+    return math.sqrt(a["dI"] ** 2 / a["episodes"] + b["dI"] ** 2 / b["episodes"])
 
 
 def claims(tables: Mapping[str, str | os.PathLike]) -> pd.DataFrame:
@@ -116,14 +125,23 @@ def claims(tables: Mapping[str, str | os.PathLike]) -> pd.DataFrame:
         )  # fmt: skip
     if "table3" in t:
         t3 = t["table3"].set_index("network")
-        if {"ReLU_SAE", "ReLU_NoSAE"} <= set(t3.index):
-            a, b = t3.loc["ReLU_SAE"], t3.loc["ReLU_NoSAE"]
+        for act, paper in (("ReLU", "vali 0.39 vs 0.42; mI 182.7 vs 164.2"),
+                           ("SeLU", "vali 0.37 vs 0.38; mI 166.5 vs 163.2")):  # fmt: skip
+            if not {f"{act}_SAE", f"{act}_NoSAE"} <= set(t3.index):
+                continue
+            a, b = t3.loc[f"{act}_SAE"], t3.loc[f"{act}_NoSAE"]
+            # "Not mI": pre-training does not make the search faster, i.e. the SAE type's mI
+            # is not lower than the other's by more than two standard errors of the
+            # difference of the two means over their episodes (a z-test at about 95%; episode
+            # noise only, the spread between a type's networks is not in it).
+            se = _se_difference(a, b)
             add(
-                "SAE lowers the validation error but not mI (ReLU, Table 3)",
-                "vali 0.39 vs 0.42; mI 182.7 vs 164.2",
+                f"SAE lowers the validation error but not mI ({act}, Table 3)",
+                paper,
                 f"vali {a['vali_error']:.4f} vs {b['vali_error']:.4f}; "
-                f"mI {a['mI']:.1f} vs {b['mI']:.1f}",
-                bool(a["vali_error"] < b["vali_error"] and a["mI"] >= b["mI"]),
+                f"mI {a['mI']:.1f} vs {b['mI']:.1f}"
+                + (f" (standard error of the difference {se:.1f})" if se is not None else ""),
+                bool(a["vali_error"] < b["vali_error"] and a["mI"] >= b["mI"] - 2.0 * (se or 0.0)),
             )
         if {"SeLU_NoSAE", "ReLU_NoSAE"} <= set(t3.index):
             a, b = t3.loc["SeLU_NoSAE"], t3.loc["ReLU_NoSAE"]

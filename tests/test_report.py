@@ -1,0 +1,63 @@
+"""The report's claims (swarmcore.report.claims) on hand-made tables."""
+
+from __future__ import annotations
+
+import pandas as pd
+
+from swarmcore.report import claims
+
+TABLE3_COLUMNS = ["network", "vali_error", "mI", "dI", "episodes"]
+
+
+def table3(tmp_path, rows: list[tuple]) -> dict[str, str]:
+    path = tmp_path / "table3.csv"
+    pd.DataFrame(rows, columns=TABLE3_COLUMNS).to_csv(path, index=False)
+    return {"table3": str(path)}
+
+
+def verdicts(tables: dict[str, str]) -> dict[str, object]:
+    df = claims(tables)
+    return dict(zip(df["claim"], df["reproduced"], strict=True))
+
+
+def test_sae_claim_per_activation_with_the_episode_noise_as_tolerance(tmp_path):
+    # ReLU: SAE has the higher validation error -> not reproduced, whatever the mI.
+    # SeLU: SAE lowers it and is 1.0 faster, within two standard errors of the difference
+    # (sqrt(2 * 50**2 / 2000) = 1.58) -> reproduced.
+    got = verdicts(
+        table3(
+            tmp_path,
+            [
+                ("ReLU_SAE", 0.0041, 180.0, 40.0, 2000),
+                ("ReLU_NoSAE", 0.0039, 170.0, 40.0, 2000),
+                ("SeLU_SAE", 0.0038, 215.0, 50.0, 2000),
+                ("SeLU_NoSAE", 0.0052, 216.0, 50.0, 2000),
+            ],
+        )
+    )
+    assert got["SAE lowers the validation error but not mI (ReLU, Table 3)"] is False
+    assert got["SAE lowers the validation error but not mI (SeLU, Table 3)"] is True
+    # ReLU_NoSAE 170 against SeLU_NoSAE 216 (+27%) do not simulate alike
+    assert got["ReLU_NoSAE and SeLU_NoSAE simulate alike (Table 3)"] is False
+
+
+def test_sae_claim_fails_when_pre_training_clearly_speeds_the_search(tmp_path):
+    # 4.0 faster against a standard error of 1.58: SAE does lower mI -> not reproduced
+    got = verdicts(
+        table3(
+            tmp_path,
+            [("SeLU_SAE", 0.0038, 212.0, 50.0, 2000), ("SeLU_NoSAE", 0.0052, 216.0, 50.0, 2000)],
+        )
+    )
+    assert got["SAE lowers the validation error but not mI (SeLU, Table 3)"] is False
+    assert not any("ReLU" in c for c in got)  # a type pair missing from the table: no claim
+
+
+def test_sae_claim_without_episode_counts_compares_the_means(tmp_path):
+    path = tmp_path / "table3.csv"
+    pd.DataFrame(
+        [("ReLU_SAE", 0.0038, 169.0, 40.0), ("ReLU_NoSAE", 0.0039, 170.0, 40.0)],
+        columns=TABLE3_COLUMNS[:-1],
+    ).to_csv(path, index=False)
+    got = verdicts({"table3": str(path)})
+    assert got["SAE lowers the validation error but not mI (ReLU, Table 3)"] is False
