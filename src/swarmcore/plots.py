@@ -321,7 +321,8 @@ def evolution_figure(
             f["evaluations"], f["fresh_mI"], linestyle="none", marker=marker, color=color,
             markerfacecolor="white", markersize=6, label=f"{label}: incumbent on fresh maps",
         )  # fmt: skip
-    for key, ls, text in (("start", ":", "paper: RNS 159"), ("recorded_end", "--", "paper: 152"),
+    for key, ls, text in (("start", ":", "paper: RNS 159"),
+                          ("recorded_end", "--", "paper: recorded best 152"),
                           ("actual", "-.", "paper: RNSE actual 155")):  # fmt: skip
         ax.axhline(PAPER_FIG5[key], color="#949494", linestyle=ls, linewidth=0.9, label=text)
     ax.set_xlabel("evaluations")
