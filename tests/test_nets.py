@@ -20,6 +20,7 @@ from swarmcore.nets import (
     FNN,
     KEEP_PROB,
     LAYERS,
+    Policy,
     TrainConfig,
     Weights,
     WeightsError,
@@ -132,6 +133,44 @@ def test_training_is_deterministic(toy, tmp_path):
     wa, wb, wc = (load_weights(tmp_path / f"{k}.pt") for k in "abc")
     assert _same(wa, wb) and a.history == b.history
     assert not _same(wa, wc) and a.history != c.history
+
+
+def _is_flushed() -> bool:
+    """Whether this thread treats a float32 denormal as zero (DAZ)."""
+    return float(torch.tensor([1e-39], dtype=torch.float32)[0] * 1.0) == 0.0
+
+
+def test_training_runs_flushed_and_restores_ieee_arithmetic(toy):
+    seen = []
+    train(
+        toy, TrainConfig(max_steps=3, eval_every=3), callback=lambda *_: seen.append(_is_flushed())
+    )
+    assert seen == [True, True, True]
+    assert not _is_flushed()
+
+
+def test_the_policy_flushes_denormals_and_restores_ieee_arithmetic():
+    """A chain of products whose first gives a denormal (1e-30 * 1e-10): flushed to zero, so
+    the output is 0 where IEEE arithmetic gives 1e-40 * 1e30 = 1e-10; afterwards the thread
+    is IEEE again (the simulator's numba kernels run in the same thread)."""
+    net = FNN("relu")
+    with torch.no_grad():
+        for lin in net.layers:
+            lin.weight.zero_()
+            lin.bias.zero_()
+        net.layers[0].weight[0, 0] = 1e-30
+        for lin in net.layers[1:-1]:
+            lin.weight[0, 0] = 1.0
+        net.layers[-1].weight[0, 0] = 1e30
+    policy = Policy(Weights.from_network(net, np.zeros(30), np.ones(30)))
+    x = torch.zeros(4, 30)
+    x[:, 0] = 1e-10
+    assert not _is_flushed()
+    assert torch.equal(policy.forward(x), torch.zeros(4, 2))
+    assert not _is_flushed()
+    with torch.no_grad():  # the same chain in IEEE arithmetic
+        ieee = net.eval()(x)[:, 0]
+    assert torch.all(ieee > 0.5e-10)
 
 
 class _Kill(Exception):

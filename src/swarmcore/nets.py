@@ -368,7 +368,8 @@ class Policy:
     Eq. 2's normalisation is folded into the first layer (W' = W / s, b' = b - W' mu, in
     float64, then float32), which saves one pass over the inputs. Rows go through in chunks of
     ``chunk`` (default 2048: the fastest on our 2-core machines, performance.md §3.2) with
-    pre-allocated buffers, ``addmm`` and in-place activations. The result of a row does not
+    pre-allocated buffers, ``addmm`` and in-place activations, denormals flushed to zero
+    (:func:`flush_denormals`). The result of a row does not
     depend on the chunk it lands in (checked in the tests): MKL's sgemm gives identical rows
     for every batch size except a single row, which is therefore padded to two.
     """
@@ -406,7 +407,7 @@ class Policy:
         out = torch.empty(r, self.width[-1])
         bufs = self._buffers(min(self.chunk, max(r, 2)))
         last = len(self.w) - 1
-        with torch.inference_mode():
+        with torch.inference_mode(), flush_denormals():
             for s in range(0, r, self.chunk):
                 h = x[s : s + self.chunk]
                 n = h.shape[0]
@@ -497,15 +498,38 @@ def targets(
 
 
 @contextlib.contextmanager
+def flush_denormals() -> Iterator[None]:
+    """The calling thread's float arithmetic with denormals flushed to zero (FTZ and DAZ).
+
+    Values below 1.2e-38 in float32 have no meaning for a network, but the CPU handles each
+    one in microcode. The SELU networks make them: one training step of a trained
+    SeLU_NoSAE network took 13.7 ms against 6.1 ms flushed, so such a training ran at 11.5
+    and 15.7 ms per step against ~7.5 for the others (2026-12-14), and a SELU network's
+    inference took 4.1 against 3.1 us a row. Flushed, SeLU_NoSAE/1's 60 k steps took 453 s
+    instead of 954 and gave the same weights to the last bit (as did ReLU_NoSAE/1's). The
+    mode is the thread's (MXCSR), so it is turned off on exit: the simulator's numba
+    kernels, which run in the same thread as the ``mlp`` strategy's network, keep IEEE
+    arithmetic. torch has no getter for the mode, so "off" is what it is restored to (the
+    default of every thread).
+    """
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(False)
+
+
+@contextlib.contextmanager
 def _torch_settings(threads: int) -> Iterator[None]:
-    """One thread, deterministic algorithms (restored afterwards)."""
+    """One thread, deterministic algorithms (restored afterwards), denormals flushed."""
     prev_threads = torch.get_num_threads()
     prev_det = torch.are_deterministic_algorithms_enabled()
     os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")  # cuBLAS determinism
     torch.set_num_threads(threads)
     torch.use_deterministic_algorithms(True)
     try:
-        yield
+        with flush_denormals():
+            yield
     finally:
         torch.set_num_threads(prev_threads)
         torch.use_deterministic_algorithms(prev_det)
