@@ -1,0 +1,154 @@
+"""Where a training step's time goes (§4.2.3's step: batch 500, Fig. 4's network, Adam).
+
+The trainings are the largest share of the default build (README, "Speed"). This script
+asks how far our step is from what the machine can do for the same arithmetic, in one run
+on one thread (as a training job runs):
+
+* ``train``: :func:`swarmcore.nets.train` itself, supervised steps only, with its validation
+  pass every ``eval_every`` steps and its checkpoints (``ms_per_step`` of its result);
+* ``validation``: one validation pass (the whole split) on its own, and what it adds per step;
+* ``bare``: forward with the dropout masks, plain MSE, backward, fused Adam, nothing else;
+* ``gemm``: the same step's matrix products alone on pre-allocated tensors (each layer's
+  forward product and the backward's two, grad input and grad weight, skipped for the
+  first layer's input) — the step's arithmetic at the rate of this machine's sgemm;
+* ``bf16``: ``bare`` under ``torch.autocast(bfloat16)``, for information (no stage uses it).
+
+Without ``--data`` the splits are random features of the default data set's sizes (the
+step's cost does not depend on the values; the validation pass depends on the split's size).
+
+    .venv/bin/python benchmarks/bench_train.py [--data dataset.npz] [--steps 1500] [--repeats 3]
+
+A measurement, not a test.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from swarmcore.dataset import Dataset, Samples, load_dataset
+from swarmcore.nets import FNN, LAYERS, _mse, train
+from swarmcore.recipe import TrainConfig
+
+BATCH = TrainConfig().batch
+SIZES = {"train": 962_959, "validation": 300_427, "test": 2_000}  # the default data set's
+
+
+def synthetic() -> Dataset:
+    rng = np.random.default_rng(0)
+
+    def split(n: int) -> Samples:
+        z = np.zeros(n, np.int32)
+        return Samples(
+            features=rng.standard_normal((n, LAYERS[0]), dtype=np.float32),
+            heading=rng.uniform(-np.pi, np.pi, n).astype(np.float32),
+            state=rng.integers(-1, 2, n).astype(np.int8),
+            map=z, run=z, iteration=z.astype(np.int16) + 1, robot=z.astype(np.int16),
+        )  # fmt: skip
+
+    s = {k: split(n) for k, n in SIZES.items()}
+    ones = np.ones(LAYERS[0], np.float32)
+    return Dataset(**s, mean=0 * ones, std=ones, info={"synthetic": True})
+
+
+def best_of(fn, repeats: int, steps: int) -> float:  # noqa: ANN001
+    """Milliseconds per call of ``fn``, best of ``repeats`` runs of ``steps`` calls."""
+    for _ in range(min(steps, 100)):
+        fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            fn()
+        times.append(time.perf_counter() - t0)
+    return 1000.0 * min(times) / steps
+
+
+def bare_step(activation: str, x: torch.Tensor, y: torch.Tensor, low: bool):  # noqa: ANN201
+    net = FNN(activation)
+    net.dropout.rng = np.random.Generator(np.random.PCG64(1))
+    opt = torch.optim.Adam(net.parameters(), lr=1e-4, fused=True)
+    gen = torch.Generator().manual_seed(2)
+
+    def step() -> None:
+        idx = torch.randint(x.shape[0], (BATCH,), generator=gen)
+        xb, yb = x.index_select(0, idx), y.index_select(0, idx)
+        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=low):
+            pred = net(xb)
+        loss = ((pred.float() - yb) ** 2).mean()
+        opt.zero_grad(set_to_none=True)
+        loss.backward()
+        opt.step()
+
+    return step
+
+
+def gemm_step():  # noqa: ANN201
+    pairs = list(zip(LAYERS[:-1], LAYERS[1:], strict=True))
+    acts = [torch.randn(BATCH, n) for n in LAYERS]
+    ws = [torch.randn(a, b) for a, b in pairs]
+    gw = [torch.empty(a, b) for a, b in pairs]
+    gx = [torch.empty(BATCH, a) for a, _ in pairs]
+
+    def step() -> None:
+        for k, w in enumerate(ws):
+            torch.mm(acts[k], w, out=acts[k + 1])
+        for k in reversed(range(len(ws))):
+            torch.mm(acts[k].T, acts[k + 1], out=gw[k])
+            if k > 0:
+                torch.mm(acts[k + 1], ws[k].T, out=gx[k])
+
+    flops = 2 * BATCH * sum(a * b for a, b in pairs) * 3 - 2 * BATCH * LAYERS[0] * LAYERS[1]
+    return step, flops
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--data", type=Path, help="a data set npz (default: random of its sizes)")
+    ap.add_argument("--net-type", default="ReLU_NoSAE")
+    ap.add_argument("--steps", type=int, default=1500)
+    ap.add_argument("--repeats", type=int, default=3)
+    args = ap.parse_args()
+    torch.set_num_threads(1)
+    data = load_dataset(args.data) if args.data else synthetic()
+    activation = "relu" if args.net_type.startswith("ReLU") else "selu"
+    x = torch.from_numpy((data.train.features - data.mean) / data.std)
+    y = torch.randn(x.shape[0], 2)
+    cfg = TrainConfig(
+        net_type=args.net_type, max_steps=args.steps, eval_every=1000, sae_steps=0,
+        lr_decay=args.steps / 4, heading_error="wrapped", heading_frame="velocity",
+    )  # fmt: skip
+    with tempfile.TemporaryDirectory() as tmp:
+        res = train(data, cfg, checkpoint=Path(tmp) / "ck.pt")
+    xv = torch.from_numpy((data.validation.features - data.mean) / data.std)
+    net = FNN(activation)
+    t0 = time.perf_counter()
+    _mse(net, xv, torch.zeros(xv.shape[0], 2), None)
+    val_s = time.perf_counter() - t0
+    gemm, flops = gemm_step()
+    out = {
+        "net_type": args.net_type,
+        "validation_rows": int(xv.shape[0]),
+        "train_ms_per_step": res.ms_per_step,
+        "validation_s_per_pass": round(val_s, 3),
+        "validation_ms_per_step": round(1000.0 * val_s / cfg.eval_every, 3),
+        "bare_ms_per_step": round(
+            best_of(bare_step(activation, x, y, False), args.repeats, 500), 3
+        ),
+        "gemm_ms_per_step": round(best_of(gemm, args.repeats, 500), 3),
+        "bf16_ms_per_step": round(best_of(bare_step(activation, x, y, True), args.repeats, 500), 3),
+    }
+    out["gemm_gflops"] = round(flops / out["gemm_ms_per_step"] / 1e6, 1)
+    out["bare_over_train"] = round(out["bare_ms_per_step"] / out["train_ms_per_step"], 3)
+    out["gemm_over_bare"] = round(out["gemm_ms_per_step"] / out["bare_ms_per_step"], 3)
+    print(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
