@@ -506,7 +506,8 @@ def flush_denormals() -> Iterator[None]:
     SeLU_NoSAE network took 13.7 ms against 6.1 ms flushed, so such a training ran at 11.5
     and 15.7 ms per step against ~7.5 for the others (2026-12-14), and a SELU network's
     inference took 4.1 against 3.1 us a row. Flushed, SeLU_NoSAE/1's 60 k steps took 453 s
-    instead of 954 and gave the same weights to the last bit (as did ReLU_NoSAE/1's). The
+    instead of 954, and all eight trainings of the default config gave the same weights to
+    the last bit. The
     mode is the thread's (MXCSR), so it is turned off on exit: the simulator's numba
     kernels, which run in the same thread as the ``mlp`` strategy's network, keep IEEE
     arithmetic. torch has no getter for the mode, so "off" is what it is restored to (the
