@@ -50,7 +50,7 @@ class BF16Policy(nets.Policy):
         out = torch.empty(r, self.width[-1])
         last = len(self.w) - 1
         act = torch.relu_ if self.activation == "relu" else torch.nn.functional.selu
-        with torch.inference_mode():
+        with torch.inference_mode(), nets.flush_denormals():  # as the float32 Policy
             for s in range(0, r, self.chunk):
                 h = x[s : s + self.chunk]
                 n = h.shape[0]

@@ -33,7 +33,7 @@ import numpy as np
 import torch
 
 from swarmcore.dataset import Dataset, Samples, load_dataset
-from swarmcore.nets import FNN, LAYERS, _mse, train
+from swarmcore.nets import FNN, LAYERS, _mse, flush_denormals, train
 from swarmcore.recipe import TrainConfig
 
 BATCH = TrainConfig().batch
@@ -128,21 +128,23 @@ def main() -> None:
         res = train(data, cfg, checkpoint=Path(tmp) / "ck.pt")
     xv = torch.from_numpy((data.validation.features - data.mean) / data.std)
     net = FNN(activation)
-    t0 = time.perf_counter()
-    _mse(net, xv, torch.zeros(xv.shape[0], 2), None)
-    val_s = time.perf_counter() - t0
     gemm, flops = gemm_step()
+    with flush_denormals():  # as train runs its steps
+        t0 = time.perf_counter()
+        _mse(net, xv, torch.zeros(xv.shape[0], 2), None)
+        val_s = time.perf_counter() - t0
+        bare_ms = best_of(bare_step(activation, x, y, False), args.repeats, 500)
+        gemm_ms = best_of(gemm, args.repeats, 500)
+        bf16_ms = best_of(bare_step(activation, x, y, True), args.repeats, 500)
     out = {
         "net_type": args.net_type,
         "validation_rows": int(xv.shape[0]),
         "train_ms_per_step": res.ms_per_step,
         "validation_s_per_pass": round(val_s, 3),
         "validation_ms_per_step": round(1000.0 * val_s / cfg.eval_every, 3),
-        "bare_ms_per_step": round(
-            best_of(bare_step(activation, x, y, False), args.repeats, 500), 3
-        ),
-        "gemm_ms_per_step": round(best_of(gemm, args.repeats, 500), 3),
-        "bf16_ms_per_step": round(best_of(bare_step(activation, x, y, True), args.repeats, 500), 3),
+        "bare_ms_per_step": round(bare_ms, 3),
+        "gemm_ms_per_step": round(gemm_ms, 3),
+        "bf16_ms_per_step": round(bf16_ms, 3),
     }
     out["gemm_gflops"] = round(flops / out["gemm_ms_per_step"] / 1e6, 1)
     out["bare_over_train"] = round(out["bare_ms_per_step"] / out["train_ms_per_step"], 3)

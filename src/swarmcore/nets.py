@@ -369,9 +369,9 @@ class Policy:
     float64, then float32), which saves one pass over the inputs. Rows go through in chunks of
     ``chunk`` (default 2048: the fastest on our 2-core machines, performance.md §3.2) with
     pre-allocated buffers, ``addmm`` and in-place activations, denormals flushed to zero
-    (:func:`flush_denormals`). The result of a row does not
-    depend on the chunk it lands in (checked in the tests): MKL's sgemm gives identical rows
-    for every batch size except a single row, which is therefore padded to two.
+    (:func:`flush_denormals`). The result of a row does not depend on the chunk it lands in
+    (checked in the tests): MKL's sgemm gives identical rows for every batch size except a
+    single row, which is therefore padded to two.
     """
 
     def __init__(self, weights: Weights, chunk: int = 2048) -> None:
@@ -507,11 +507,10 @@ def flush_denormals() -> Iterator[None]:
     and 15.7 ms per step against ~7.5 for the others (2026-12-14), and a SELU network's
     inference took 4.1 against 3.1 us a row. Flushed, SeLU_NoSAE/1's 60 k steps took 453 s
     instead of 954, and all eight trainings of the default config gave the same weights to
-    the last bit. The
-    mode is the thread's (MXCSR), so it is turned off on exit: the simulator's numba
-    kernels, which run in the same thread as the ``mlp`` strategy's network, keep IEEE
-    arithmetic. torch has no getter for the mode, so "off" is what it is restored to (the
-    default of every thread).
+    the last bit. The mode is the thread's (MXCSR), so it is turned off on exit: the
+    simulator's numba kernels, which run in the same thread as the ``mlp`` strategy's
+    network, keep IEEE arithmetic. torch has no getter for the mode, so "off" is what it is
+    restored to (the default of every thread).
     """
     torch.set_flush_denormal(True)
     try:
