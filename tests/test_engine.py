@@ -28,7 +28,8 @@ def _act(s, seen, heading, next_state, speed, work, alive, collect, active=None)
         s["x"], s["y"], s["vx"], s["vy"], s["state"], s["tstate"],
         s["hist_x"], s["hist_y"], s["hist_f"], s["hist_n"], s["hist_head"],
         np.zeros_like(s["x"]), np.array([seen], np.int64), np.array([heading], float),
-        np.array([next_state], np.int8), np.array([speed], float), work, alive, active, obst, 0,
+        np.array([next_state], np.int8), np.array([speed], float), work, alive, active, obst,
+        np.zeros((1, 0), np.int64), 0,
         float(collect), 1000.0, 1.5,
     )  # fmt: skip
     return active
@@ -191,10 +192,58 @@ def test_avoidance_pushes_a_step_around_an_obstacle_cell():
         s["hist_x"], s["hist_y"], s["hist_f"], s["hist_n"], s["hist_head"],
         np.zeros((1, 1)), np.full((1, 1), -1, np.int64), np.zeros((1, 1)),
         np.full((1, 1), -1, np.int8), np.full((1, 1), 5.0), np.zeros((1, 1)),
-        np.ones((1, 1), np.bool_), np.ones(1, np.bool_), obst, 1,
+        np.ones((1, 1), np.bool_), np.ones(1, np.bool_), obst, np.zeros((1, 1), np.int64), 1,
         10.0, 1000.0, 1.5,
     )  # fmt: skip
     x, y = s["x"][0, 0], s["y"][0, 0]
     assert np.isclose(np.hypot(x - 500.0, y - 500.3), 5.0)
     assert y < 500.0 - 0.5 or y > 501.0 + 0.5 or x < 502.0 - 0.5  # cleared the cell (grown by 0.5)
     assert s["vy"][0, 0] != 0.0  # deflected sideways
+
+
+def _cells_met_in_map_order(x0, y0, dx, dy, cells, reach):
+    """Plain-Python twin of the obstacle query: every cell the step meets, in the map's order."""
+    met = []
+    for k, (cx, cy) in enumerate(cells):
+        if abs(cx + 0.5 - x0) > reach or abs(cy + 0.5 - y0) > reach:
+            continue
+        lo_x, hi_x, lo_y, hi_y = cx - 0.5, cx + 1.5, cy - 0.5, cy + 1.5
+        t0, t1 = 0.0, 1.0
+        for p, d, lo, hi in ((x0, dx, lo_x, hi_x), (y0, dy, lo_y, hi_y)):
+            if d == 0.0:
+                if p < lo or p > hi:
+                    t0 = 2.0
+                continue
+            a, b = sorted(((lo - p) / d, (hi - p) / d))
+            t0, t1 = max(t0, a), min(t1, b)
+        if t0 <= t1:
+            met.append(k)
+    return met
+
+
+def test_obstacle_query_finds_the_first_cell_of_the_map_list_the_step_meets():
+    from swarmcore.action import _first_hit, sort_obstacles
+
+    rng = np.random.default_rng(3)
+    # Clusters of touching cells, so that one step often meets several: the one returned must
+    # be the first in the map's list, whatever the x order the query reads the cells in.
+    centres = rng.integers(20, 980, (12, 2))
+    cells = np.concatenate([c + rng.integers(-3, 4, (9, 2)) for c in centres]).astype(float)
+    cells = cells[rng.permutation(len(cells))]
+    obst, oid = sort_obstacles(cells[None])
+    assert np.all(np.diff(obst[0, :, 0]) >= 0) and np.array_equal(obst[0], cells[oid[0]])
+    found = several = 0
+    for _ in range(4000):
+        c = centres[rng.integers(len(centres))]
+        x0, y0 = c + rng.uniform(-9, 9, 2)
+        h = rng.uniform(-np.pi, np.pi)
+        dx, dy = 5.0 * np.cos(h), 5.0 * np.sin(h)
+        if rng.random() < 0.1:
+            dx, dy = 0.0, 0.0
+        reach = 7.0 if dx or dy else 2.0
+        met = _cells_met_in_map_order(x0, y0, dx, dy, cells, reach)
+        got = _first_hit(x0, y0, dx, dy, obst[0], oid[0], len(cells), reach)
+        assert (oid[0, got] if got >= 0 else -1) == (met[0] if met else -1)
+        found += len(met) > 0
+        several += len(met) > 1
+    assert found > 500 and several > 200  # the cases are not vacuous

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from .strategies.common import PROCESSING
 
@@ -60,19 +61,47 @@ def _segment_hits_cell(x0, y0, dx, dy, cx, cy, pad):
 
 
 @nb.njit(inline="always", cache=True)
-def _first_hit(x0, y0, dx, dy, obst, n_obst, reach):
-    for k in range(n_obst):
-        cx = obst[k, 0]
-        cy = obst[k, 1]
+def _first_hit(x0, y0, dx, dy, obst, oid, n_obst, reach):
+    """The obstacle the step meets, as its row in ``obst`` (-1: none).
+
+    ``obst`` is sorted by x and ``oid`` holds each row's index in the map's list
+    (:func:`sort_obstacles`): of several cells met, the one first in the map's list is
+    returned, as a scan of that list in order would find it. Only the rows whose x lies
+    within ``reach`` (with a cell of margin) are looked at; a bisection finds the first.
+    """
+    left = x0 - reach - 1.0
+    lo = 0
+    hi = n_obst
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if obst[mid, 0] < left:
+            lo = mid + 1
+        else:
+            hi = mid
+    right = x0 + reach
+    hit = -1
+    for q in range(lo, n_obst):
+        cx = obst[q, 0]
+        if cx > right:
+            break
+        cy = obst[q, 1]
         if abs(cx + 0.5 - x0) > reach or abs(cy + 0.5 - y0) > reach:
             continue
-        if _segment_hits_cell(x0, y0, dx, dy, cx, cy, _HALF_ROBOT):
-            return k
-    return -1
+        earlier = hit < 0 or oid[q] < oid[hit]
+        if earlier and _segment_hits_cell(x0, y0, dx, dy, cx, cy, _HALF_ROBOT):
+            hit = q
+    return hit
 
 
-@nb.njit(cache=True)
-def _avoid(x0, y0, dx, dy, obst, n_obst, push):
+def sort_obstacles(obst: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each episode's obstacle cells (E, K, 2) sorted by x, as :func:`act` reads them, and
+    each sorted row's index in the map's list (E, K)."""
+    oid = np.argsort(obst[:, :, 0], axis=1, kind="stable")
+    return np.ascontiguousarray(np.take_along_axis(obst, oid[:, :, None], axis=1)), oid
+
+
+@nb.njit(inline="always", cache=True)
+def _avoid(x0, y0, dx, dy, obst, oid, n_obst, push):
     """Obstacle rule of the paper's ref. [11] (research/strategies.md §7).
 
     If the step would enter an obstacle, add a push of size ``push`` perpendicular to the
@@ -85,7 +114,7 @@ def _avoid(x0, y0, dx, dy, obst, n_obst, push):
         return 0.0, 0.0
     reach = step + 2.0
     for _ in range(3):
-        k = _first_hit(x0, y0, dx, dy, obst, n_obst, reach)
+        k = _first_hit(x0, y0, dx, dy, obst, oid, n_obst, reach)
         if k < 0:
             return dx, dy
         nx = -dy / step
@@ -103,7 +132,7 @@ def _avoid(x0, y0, dx, dy, obst, n_obst, push):
     for sgn in (1.0, -1.0):
         tx = -sgn * dy
         ty = sgn * dx
-        if _first_hit(x0, y0, tx, ty, obst, n_obst, reach) < 0:
+        if _first_hit(x0, y0, tx, ty, obst, oid, n_obst, reach) < 0:
             return tx, ty
     return 0.0, 0.0
 
@@ -113,7 +142,7 @@ def act(
     x, y, vx, vy, state, tstate,
     hist_x, hist_y, hist_f, hist_n, hist_head,
     fit, seen, heading, next_state, speed,
-    work, alive, active, obst, n_obst, collect, size, push,
+    work, alive, active, obst, oid, n_obst, collect, size, push,
 ):  # fmt: skip
     """Apply one iteration's decisions to every robot of every active episode (in place)."""
     n_ep, n_rob = x.shape
@@ -121,6 +150,8 @@ def act(
     for e in range(n_ep):
         if not active[e]:
             continue
+        oe = obst[e]
+        ie = oid[e]
         for i in range(n_rob):
             k = hist_head[e, i]
             hist_x[e, i, k] = x[e, i]
@@ -145,7 +176,7 @@ def act(
             dx = speed[e, i] * math.cos(h)
             dy = speed[e, i] * math.sin(h)
             if n_obst > 0:
-                dx, dy = _avoid(x[e, i], y[e, i], dx, dy, obst[e], n_obst, push)
+                dx, dy = _avoid(x[e, i], y[e, i], dx, dy, oe, ie, n_obst, push)
             nx = x[e, i] + dx
             ny = y[e, i] + dy
             if nx < 0.0:
@@ -160,7 +191,7 @@ def act(
             elif ny > size:
                 ny = 2.0 * size - ny
                 dy = -dy
-            if n_obst > 0 and _first_hit(nx, ny, 0.0, 0.0, obst[e], n_obst, 2.0) >= 0:
+            if n_obst > 0 and _first_hit(nx, ny, 0.0, 0.0, oe, ie, n_obst, 2.0) >= 0:
                 # A reflection off the border may land on a cell: then the robot stays.
                 nx = x[e, i]
                 ny = y[e, i]

@@ -20,7 +20,7 @@ from multiprocessing import get_context
 import numpy as np
 
 from . import rng
-from .action import act
+from .action import act, sort_obstacles
 from .sensing import N_FEATURES, sense
 from .strategies import Strategy, make
 from .world import RUN_LABEL, ParameterError, World, make_map, start_grid
@@ -109,8 +109,8 @@ def run_batch(
     maps = {int(k): make_map(world, seed, int(k)) for k in np.unique(episodes.maps)}
     tx = np.stack([maps[int(k)].targets[:, 0] for k in episodes.maps])
     ty = np.stack([maps[int(k)].targets[:, 1] for k in episodes.maps])
-    obst = np.stack([maps[int(k)].obstacles for k in episodes.maps]).reshape(
-        n_ep, world.obstacles, 2
+    obst, oid = sort_obstacles(
+        np.stack([maps[int(k)].obstacles for k in episodes.maps]).reshape(n_ep, world.obstacles, 2)
     )
     arr = {
         "x": np.tile(gx, (n_ep, 1)),
@@ -128,7 +128,8 @@ def run_batch(
         "ty": ty,
         "work": np.zeros((n_ep, m)),
         "alive": np.ones((n_ep, m), dtype=np.bool_),
-        "obst": np.ascontiguousarray(obst),
+        "obst": obst,
+        "oid": oid,
         "keys": episodes.keys.copy(),
         "active": np.ones(n_ep, dtype=np.bool_),
         "row": np.arange(n_ep),
@@ -165,7 +166,7 @@ def run_batch(
             a["x"], a["y"], a["vx"], a["vy"], a["state"], a["tstate"],
             a["hist_x"], a["hist_y"], a["hist_f"], a["hist_n"], a["hist_head"],
             fit[:live], seen[:live], heading[:live], next_state[:live], speed[:live],
-            a["work"], a["alive"], a["active"], a["obst"], world.obstacles,
+            a["work"], a["alive"], a["active"], a["obst"], a["oid"], world.obstacles,
             float(world.collect), world.size, world.obstacle_push,
         )  # fmt: skip
         finished = was_active & ~a["active"]
