@@ -455,3 +455,23 @@ def test_the_policy_decodes_the_velocity_frame(tmp_path):
     assert np.allclose(heading, 0.25 * np.pi)
     with pytest.raises(ValueError, match="heading_frame='map'.*absolute, velocity"):
         TrainConfig(heading_frame="map")
+
+
+@pytest.mark.parametrize("activation", ["relu", "selu"])
+def test_error_pass_equals_the_module_in_eval_mode(activation):
+    from swarmcore.nets import _difference, _mse
+
+    torch.manual_seed(3)
+    net = FNN(activation)
+    with torch.no_grad():  # biases away from 0, so that a missing one shows
+        for lin in net.layers:
+            lin.bias.normal_(0.0, 0.3)
+    x = torch.randn(1001, LAYERS[0])
+    y = torch.randn(1001, 2)
+    net.train()
+    got = _mse(net, x, y, 2.0 * math.pi, rows=256)  # chunks of 256 and a last one of 233
+    assert net.training  # the pass leaves the module's mode alone
+    with torch.no_grad():
+        want = (_difference(net.eval()(x), y, 2.0 * math.pi).double() ** 2).mean(dim=0)
+    assert got.dtype == torch.float64 and got.shape == (2,)
+    np.testing.assert_allclose(got.numpy(), want.numpy(), rtol=1e-12)
