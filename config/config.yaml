@@ -72,7 +72,10 @@ train:
     # The heading output as a turn from the robot's last displacement (swarmcore/nets.py):
     # validation error 0.0041 / 0.0038 against 0.0059 / 0.0057 measured from +x.
     heading_frame: velocity
-    eval_every: 1000
+    # The validation error (300 k rows) every 3000 steps, not 1000: a pass cost 14% of a step's
+    # time. RNS (ReLU_NoSAE/1) keeps its step-57000 network, so the published RNS and RNSE are
+    # those of every earlier build; of the 2000 / 4000 / 5000 grids none keeps it (README).
+    eval_every: 3000
     sae_steps: 2000
 # Episodes per network for Table 3 and the choice of RNS (the paper: 3000).
 table3:
