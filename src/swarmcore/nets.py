@@ -406,19 +406,13 @@ class Policy:
         r = x.shape[0]
         out = torch.empty(r, self.width[-1])
         bufs = self._buffers(min(self.chunk, max(r, 2)))
-        last = len(self.w) - 1
         with torch.inference_mode(), flush_denormals():
             for s in range(0, r, self.chunk):
                 h = x[s : s + self.chunk]
                 n = h.shape[0]
                 if n == 1:  # MKL takes another path for one row; keep rows batch-invariant
                     h = torch.cat([h, h])
-                for k, (w, b) in enumerate(zip(self.w, self.b, strict=True)):
-                    o = bufs[k][: h.shape[0]]
-                    torch.addmm(b, h, w, out=o)
-                    if k < last:
-                        _activate_(o, self.activation)
-                    h = o
+                h = _layers(h, self.w, self.b, bufs, self.activation)
                 out[s : s + n] = h[:n]
         return out
 
@@ -573,24 +567,32 @@ def _mse(
     total = torch.zeros(y.shape[1], dtype=torch.float64, device=y.device)
     with torch.inference_mode():
         for s in range(0, x.shape[0], rows):
-            h = x[s : s + rows]
-            for k, (w, b) in enumerate(zip(ws, bs, strict=True)):
-                o = bufs[k][: h.shape[0]]
-                torch.addmm(b, h, w, out=o)
-                if k < len(ws) - 1:
-                    _activate_(o, net.activation)
-                h = o
+            h = _layers(x[s : s + rows], ws, bs, bufs, net.activation)
             d = _difference(h, y[s : s + rows], period)
             total += (d.double() ** 2).sum(dim=0)
     return (total / max(x.shape[0], 1)).cpu()
 
 
-def _activate_(h: torch.Tensor, activation: str) -> None:
-    """The hidden layers' activation, in place (inference only)."""
-    if activation == "relu":
-        h.relu_()
-    else:
-        torch.nn.functional.selu(h, inplace=True)
+def _layers(
+    h: torch.Tensor,
+    ws: list[torch.Tensor],
+    bs: list[torch.Tensor],
+    bufs: list[torch.Tensor],
+    activation: str,
+) -> torch.Tensor:
+    """Rows ``h`` through the layers (weights (in, out)) into ``bufs``, activations in place
+    after every layer but the last (inference only); returns the last buffer's rows."""
+    last = len(ws) - 1
+    for k, (w, b) in enumerate(zip(ws, bs, strict=True)):
+        o = bufs[k][: h.shape[0]]
+        torch.addmm(b, h, w, out=o)
+        if k < last:
+            if activation == "relu":
+                o.relu_()
+            else:
+                torch.nn.functional.selu(o, inplace=True)
+        h = o
+    return h
 
 
 def _rng_state(net: FNN, gen: torch.Generator, device: torch.device) -> dict[str, Any]:
