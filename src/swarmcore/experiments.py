@@ -24,13 +24,15 @@ import tempfile
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from . import store
 from .io import atomic_write
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: The paper's strategies, in the order of its tables, and how it writes their names.
 PAPER_ORDER = ("rpso", "arpso", "iges", "tfs", "pfsms", "rns", "rnse")
@@ -186,11 +188,24 @@ def run_cell(
         seed=int(spec["seed"]),
         workers=int(workers),
     )
-    df = pd.DataFrame(
-        {"map": res.maps, "run": res.runs, "iterations": res.iterations, "censored": res.censored}
-    )
-    atomic_write(out, lambda p: df.to_csv(p, index=False))
+    atomic_write(out, lambda p: write_episodes(p, res.maps, res.runs, res.iterations, res.censored))
     return res.summary()
+
+
+def write_episodes(
+    path: str | os.PathLike,
+    maps: np.ndarray,
+    runs: np.ndarray,
+    iterations: np.ndarray,
+    censored: np.ndarray,
+) -> None:
+    """A cell's episodes as CSV (``map,run,iterations,censored``, ``True``/``False``), the bytes
+    pandas' ``to_csv(index=False)`` writes; by hand, because importing pandas cost a sweep job
+    0.16 s of its 1-2 s."""
+    rows = zip(maps.tolist(), runs.tolist(), iterations.tolist(), censored.tolist(), strict=True)
+    with open(path, "w", newline="") as f:
+        f.write("map,run,iterations,censored\n")
+        f.writelines(f"{m},{r},{i},{bool(c)}\n" for m, r, i, c in rows)
 
 
 # --------------------------------------------------------------------------------------------
@@ -199,6 +214,8 @@ def run_cell(
 
 def read_paper(path: str | os.PathLike | None) -> pd.DataFrame:
     """The paper's values as a tidy frame (strategy, setting, value, mI, dI); empty for None."""
+    import pandas as pd
+
     if path is None:
         return pd.DataFrame(columns=["strategy", "setting", "value", "mI", "dI"])
     return pd.read_csv(path)
@@ -234,6 +251,8 @@ def assemble_table(
     episodes, censored, mI, dI, paper_mI, paper_dI, diff_mI, diff_dI (ours minus the paper's)
     and rel_mI, rel_dI (the difference in % of the paper's value).
     """
+    import pandas as pd
+
     if len(spec["cells"]) != len(cells):
         raise ValueError(f"{len(spec['cells'])} cell specs but {len(cells)} cell files")
     rows = []
@@ -301,6 +320,8 @@ def slope_table(
     with fewer than three settings). Columns: strategy, setting, first, last, slope,
     slope_lstsq, lstsq_ci_low, lstsq_ci_high, paper_slope, diff, rel (% of the paper's slope).
     """
+    import pandas as pd
+
     from .stats import slope as lstsq
 
     df = pd.read_csv(table)
@@ -352,6 +373,8 @@ def wilcoxon_table(
     every test of the sweep (the family); ``significant`` is p < 0.05, as the paper's 95%
     level, and ``significant_holm`` the same for the adjusted value.
     """
+    import pandas as pd
+
     from .stats import holm, ranksum
 
     if len(spec["cells"]) != len(cells):
@@ -394,6 +417,8 @@ def _md(rows: Sequence[Sequence[str]]) -> str:
 
 
 def _ours_paper(ours: float, paper: float) -> str:
+    import pandas as pd
+
     if pd.isna(paper):
         return f"{ours:.1f}"
     return f"{ours:.1f} ({paper:.1f}, {100.0 * (ours - paper) / paper:+.1f}%)"
@@ -412,6 +437,8 @@ def markdown_table(
     RNSE entry is followed by ``= X`` for each strategy X from which it does not differ
     significantly (two-sided rank-sum test, p >= 0.05), the way the paper's text reports them.
     """
+    import pandas as pd
+
     df = pd.read_csv(table)
     title = spec.get("title", "")
     if spec["kind"] == "networks":
