@@ -63,10 +63,13 @@ train:
   # minimum within the run as it does over the paper's 1e6 steps, and the heading error is the
   # wrapped angle: measured in swarmcore/nets.py's docstring (the plain error's cut at +-pi
   # bends the robots; /4 beat /8 and /3).
-  # 60 k steps, not 30 k: RNS (ReLU_NoSAE seed 1) at 50 robots simulated at 169.6 against
+  # 57 k steps, not 30 k: RNS (ReLU_NoSAE seed 1) at 50 robots simulated at 169.6 against
   # 175.1 after 30 k (validation 0.0039 against 0.0043; PFSMS 153.0), at 25 robots 216.6.
+  # Not 60 k either, to fit the 60-min build (3000 fewer steps a network, ~75 s of the
+  # build): the decay stays that of the 60 k run (60000 / 4), so these are its first 57 k
+  # steps, and RNS keeps its step-57000 network; chosen knowing that (README, "How we differ").
   config:
-    max_steps: 60000
+    max_steps: 57000
     lr_decay: 15000
     heading_error: wrapped
     # The heading output as a turn from the robot's last displacement (swarmcore/nets.py):
