@@ -31,6 +31,7 @@ import numpy as np
 from . import store
 from .io import atomic_write
 
+# pandas is imported inside the table functions: the sweep jobs (run_cell) do without it.
 if TYPE_CHECKING:
     import pandas as pd
 
