@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -105,6 +107,20 @@ def test_oversampling_keeps_every_search_sample_and_is_worker_independent():
     unique = len(np.unique(key[search]))
     assert unique == one.info["unique_search_samples"] == one.info["raw_search_samples"] < 900
     assert len(np.unique(key[~search])) == 2100  # the others are never repeated
+
+
+def test_data_file_bytes_depend_on_the_data_only(tmp_path, monkeypatch):
+    """Built with 1 or 2 workers and written at another time of day: the same file."""
+    one = build_dataset(600, seed=5, workers=1)
+    two = build_dataset(600, seed=5, workers=2)
+    assert one.info["workers"] != two.info["workers"]
+    a = save_dataset(one, tmp_path / "one.npz")
+    later = time.localtime(time.time() + 86400 + 3600)
+    monkeypatch.setattr(time, "localtime", lambda *_: later)
+    b = save_dataset(two, tmp_path / "two.npz")
+    assert a.read_bytes() == b.read_bytes()
+    back = load_dataset(b)
+    assert "seconds" not in back.info and back.info["raw_share"] == two.info["raw_share"]
 
 
 def test_normalisation_uses_the_training_split_only(ds):

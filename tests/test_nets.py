@@ -249,6 +249,9 @@ def test_weights_round_trip_without_pickle(toy, tmp_path):
     assert np.array_equal(back.mean, toy.mean) and np.array_equal(back.std, toy.std)
     x = torch.randn(5, 30)
     assert torch.equal(back.network()(x), net(x))
+    # the bytes depend on the weights only, not on the file's (or its temporary file's) name
+    other = save_weights(tmp_path / "sub" / "other_name.pt", w)
+    assert other.read_bytes() == path.read_bytes()
 
 
 def test_bad_weights_files_give_one_clear_line(tmp_path):

@@ -35,6 +35,7 @@ import contextlib
 import json
 import os
 import time
+import zipfile
 from collections import deque
 from collections.abc import Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
@@ -557,26 +558,41 @@ _DTYPES = {
 }  # fmt: skip
 
 
+#: Fields of :attr:`Dataset.info` that measure the run that built the data set rather than
+#: describe the data; the job's summary keeps them, the data file does not.
+RUN_FIELDS = ("seconds", "workers")
+
+
 class DatasetError(ParameterError):
     """A data set file that is missing, unreadable or not what it should be (names the file)."""
 
 
 def save_dataset(ds: Dataset, path: str | os.PathLike, *, compress: bool = True) -> Path:
-    """Write ``ds`` as one npz (typed arrays only, no pickle), atomically."""
+    """Write ``ds`` as one npz (typed arrays only, no pickle), atomically.
+
+    The file's bytes are a function of the data alone: the info's measurements of the run that
+    made it (:data:`RUN_FIELDS`, kept in the job's summary) are left out, and every member of
+    the zip gets the same fixed date, where ``np.savez`` stamps the time of writing.
+    """
+    info = {k: v for k, v in ds.info.items() if k not in RUN_FIELDS}
     arrays: dict[str, np.ndarray] = {
         "mean": ds.mean,
         "std": ds.std,
-        "info": np.array(json.dumps(ds.info)),
+        "info": np.array(json.dumps(info)),
     }
     for split in SPLITS:
         s = ds.split(split)
         for col in _COLUMNS:
             arrays[f"{split}.{col}"] = np.ascontiguousarray(getattr(s, col), dtype=_DTYPES[col])
-    save = np.savez_compressed if compress else np.savez
+    method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
 
     def write(tmp: Path) -> None:
-        with open(tmp, "wb") as fh:  # a file object: numpy then adds no ".npz" to the name
-            save(fh, **arrays)
+        with zipfile.ZipFile(tmp, "w", compression=method, allowZip64=True) as zf:
+            for name, arr in arrays.items():
+                member = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+                member.compress_type = method
+                with zf.open(member, "w", force_zip64=True) as fh:
+                    np.lib.format.write_array(fh, arr, allow_pickle=False)
 
     return atomic_write(path, write)
 

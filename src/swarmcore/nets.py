@@ -88,6 +88,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import io
 import json
 import math
 import os
@@ -267,9 +268,14 @@ class Weights:
 
 
 def save_weights(path: str | os.PathLike, weights: Weights) -> Path:
-    """Write ``weights`` as a flat dict of tensors (torch.save), atomically."""
-    tensors = weights.tensors()
-    return atomic_write(path, lambda p: torch.save(tensors, p))
+    """Write ``weights`` as a flat dict of tensors (torch.save), atomically.
+
+    Saved through a buffer, so the zip's folder is torch's fixed "archive", not the name of the
+    temporary file, and the same weights give the same bytes.
+    """
+    buf = io.BytesIO()
+    torch.save(weights.tensors(), buf)
+    return atomic_write(path, lambda p: p.write_bytes(buf.getvalue()))
 
 
 def _expected_shapes(sizes: tuple[int, ...] = LAYERS) -> dict[str, tuple[int, ...]]:
