@@ -59,7 +59,7 @@ train:
   networks: 2
   threads: 1
   # swarmcore.nets.TrainConfig fields; the paper runs up to 1e6 steps (config/paper.yaml).
-  # At this budget Eq. 3's decay is scaled to max_steps / 4, so the rate anneals towards its
+  # At this budget Eq. 3's decay is scaled to steps / 4 (of 60 k), so the rate anneals towards its
   # minimum within the run as it does over the paper's 1e6 steps, and the heading error is the
   # wrapped angle: measured in swarmcore/nets.py's docstring (the plain error's cut at +-pi
   # bends the robots; /4 beat /8 and /3).
