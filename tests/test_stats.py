@@ -1,4 +1,4 @@
-"""Tests of swarmcore.stats: the rank-sum test, Holm, slopes and mI/dI summaries."""
+"""Tests of swarmcore.stats: the rank-sum test, Holm, slopes, paired differences, mI/dI."""
 
 from __future__ import annotations
 
@@ -206,6 +206,69 @@ def test_slope_rejects_bad_input(x, y, kw, match):
 
 
 # --------------------------------------------------------------------------- summarize
+
+
+# --------------------------------------------------------------------------- paired difference
+
+
+def test_paired_difference_hand_worked():
+    # d = b - a = [1, 0, 3, 0]: mean 1, sd sqrt(2), se sqrt(2) / 2, t_{0.975, 3} = 3.182446.
+    # Signed ranks of the two non-zero differences: W+ = 3 of at most 3, and each of the four
+    # sign patterns has probability 1/4, so the two-sided p is 2 * 1/4.
+    r = stats.paired_difference([10, 12, 14, 16], [11, 12, 17, 16])
+    assert r.mean == 1.0 and r.n == 4 and r.changed == 0.5
+    assert r.stderr == pytest.approx(math.sqrt(2) / 2)
+    assert r.ci_low == pytest.approx(1 - 3.182446 * math.sqrt(2) / 2, abs=1e-6)
+    assert r.ci_high == pytest.approx(1 + 3.182446 * math.sqrt(2) / 2, abs=1e-6)
+    assert r.pvalue == pytest.approx(0.5)
+    same = stats.paired_difference([3, 4, 5], [3, 4, 5])
+    assert same.mean == 0.0 and same.changed == 0.0 and math.isnan(same.pvalue)
+
+
+def test_paired_difference_p_is_the_tie_corrected_signed_rank_test():
+    g = np.random.default_rng(1)
+    a = g.integers(100, 200, size=80).astype(float)
+    b = a + np.rint(g.normal(0.5, 3.0, size=80))  # ties and zeros among the differences
+    d = (b - a)[b != a]
+    ranks = st.rankdata(np.abs(d))
+    n = d.size
+    _, t = np.unique(np.abs(d), return_counts=True)
+    var = n * (n + 1) * (2 * n + 1) / 24 - float((t**3 - t).sum()) / 48
+    z = (ranks[d > 0].sum() - n * (n + 1) / 4) / math.sqrt(var)
+    r = stats.paired_difference(a, b)
+    assert r.pvalue == pytest.approx(math.erfc(abs(z) / math.sqrt(2)), rel=1e-9)
+    assert r.changed == pytest.approx(n / 80)
+
+
+def test_paired_difference_clustered_by_group_hand_worked():
+    # d = [1, 3 | 0, 0 | 2, 2], mean 4/3; the groups' sums of deviations 4/3, -8/3, 4/3:
+    # se = sqrt(3/2 * 96/9) / 6 = 2/3 (= sd of the group means [2, 0, 2] / sqrt 3), on 2
+    # degrees of freedom (t = 4.302653); the signed-rank test is that of the group means.
+    a = [10, 10, 20, 20, 30, 30]
+    b = [11, 13, 20, 20, 32, 32]
+    r = stats.paired_difference(a, b, groups=["m0", "m0", "m1", "m1", "m2", "m2"])
+    assert r.mean == pytest.approx(4 / 3) and r.stderr == pytest.approx(2 / 3)
+    assert r.groups == 3 and r.n == 6 and r.changed == pytest.approx(4 / 6)
+    assert r.ci_high - r.mean == pytest.approx(4.302653 * 2 / 3, abs=1e-6)
+    assert r.pvalue == pytest.approx(st.wilcoxon([2.0, 0.0, 2.0]).pvalue)
+    alone = stats.paired_difference(a, b)  # each pair its own group: a narrower interval
+    assert alone.groups == 6 and alone.stderr < r.stderr
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "kw", "match"),
+    [
+        ([1.0, 2.0], [1.0, 2.0, 3.0], {}, "same length"),
+        ([1.0, 2.0], [1.0, 3.0], {"groups": [0]}, "label each of the 2 pairs"),
+        ([1.0, 2.0], [1.0, 3.0], {"groups": [5, 5]}, "at least 2 distinct"),
+        ([1.0], [2.0], {}, "at least 2"),
+        ([1.0, np.nan], [1.0, 2.0], {}, "finite"),
+        ([1.0, 2.0], [1.0, 2.0], {"level": 1.0}, "level"),
+    ],
+)
+def test_paired_difference_rejects_bad_input(a, b, kw, match):
+    with pytest.raises(ParameterError, match=match):
+        stats.paired_difference(a, b, **kw)
 
 
 def test_summarize():

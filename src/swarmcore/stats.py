@@ -9,6 +9,9 @@
   reports Holm-adjusted values beside the paper's uncorrected pairwise tests (gfwa.md §5).
 - :func:`slope`: the least-squares slopes of Figs. 12 and 15 (extra iterations per added target
   / per added collection time), with a t-based confidence interval the paper does not give.
+- :func:`paired_difference`: beyond the paper, the change in iterations between two runs of the
+  same episodes (the same map and run streams, e.g. with and without obstacles): mean paired
+  difference with a t interval, clustered by map, and the Wilcoxon signed-rank test.
 - :func:`summarize`: mI and dI of the paper's tables (mean and standard deviation of the
   iterations over the runs of one cell).
 """
@@ -24,7 +27,17 @@ from scipy import stats as _st
 
 from .world import ParameterError
 
-__all__ = ["RankSum", "Slope", "Summary", "holm", "ranksum", "slope", "summarize"]
+__all__ = [
+    "PairedDifference",
+    "RankSum",
+    "Slope",
+    "Summary",
+    "holm",
+    "paired_difference",
+    "ranksum",
+    "slope",
+    "summarize",
+]
 
 
 def _sample(values: Any, name: str, *, min_size: int = 1) -> np.ndarray:
@@ -165,6 +178,80 @@ def slope(x: Any, y: Any, *, level: float = 0.95) -> Slope:
     half = float(_st.t.ppf(0.5 + level / 2.0, n - 2)) * se
     return Slope(
         slope=b, intercept=a, ci_low=b - half, ci_high=b + half, stderr=se, n=n, level=level
+    )
+
+
+# --------------------------------------------------------------------------- paired difference
+
+
+@dataclass(frozen=True)
+class PairedDifference:
+    """Mean of ``b - a`` over paired episodes, its ``level`` t interval and a signed-rank test.
+
+    ``changed`` is the share of pairs whose values differ. ``pvalue`` is the two-sided Wilcoxon
+    signed-rank test of the groups' mean differences (of the pairs themselves without
+    groups), the zeros dropped (scipy's ``zero_method="wilcox"``); NaN when every one is zero,
+    as there is then nothing to rank. ``groups`` is the number of groups.
+    """
+
+    mean: float
+    stderr: float
+    ci_low: float
+    ci_high: float
+    changed: float
+    pvalue: float
+    n: int
+    groups: int
+    level: float
+
+
+def paired_difference(
+    a: Any, b: Any, *, groups: Any = None, level: float = 0.95
+) -> PairedDifference:
+    """The change from ``a`` to ``b``, two samples of the same episodes in the same order.
+
+    ``groups`` labels each pair's cluster: pairs of one cluster may share more than chance
+    (the 25 runs of one map share its targets and obstacles, so an obstacle that matters on a
+    map matters to all of its runs). The standard error is then the cluster-robust one,
+    sqrt(G / (G - 1) * sum_g (sum_{i in g} (d_i - mean))^2) / n over the G clusters, and the
+    interval is mean +- t_{(1+level)/2, G-1} * stderr. Without groups each pair is its own
+    cluster, and this is sd(d) / sqrt(n) on n - 1 degrees of freedom. Pairing removes the
+    map-to-map and run-to-run spread both samples share, so a change far smaller than either
+    sample's standard deviation is resolved. Needs at least 2 clusters.
+    """
+    xa = _sample(a, "a", min_size=2)
+    xb = _sample(b, "b", min_size=2)
+    if xa.size != xb.size:
+        raise ParameterError(f"a and b must have the same length, got {xa.size} and {xb.size}")
+    if not (0.0 < level < 1.0):
+        raise ParameterError(f"level must be in (0, 1), got {level!r}")
+    d = xb - xa
+    n = d.size
+    g = np.arange(n) if groups is None else np.asarray(groups)
+    if g.shape != (n,):
+        raise ParameterError(f"groups must label each of the {n} pairs, got shape {g.shape}")
+    labels, index = np.unique(g, return_inverse=True)
+    k = labels.size
+    if k < 2:
+        raise ParameterError("groups must hold at least 2 distinct labels")
+    mean = float(d.mean())
+    sums = np.bincount(index, weights=d - mean, minlength=k)
+    se = math.sqrt(k / (k - 1) * float(sums @ sums)) / n
+    half = float(_st.t.ppf(0.5 + level / 2.0, k - 1)) * se
+    means = np.bincount(index, weights=d, minlength=k) / np.bincount(index, minlength=k)
+    p = math.nan
+    if np.count_nonzero(means):
+        p = float(_st.wilcoxon(means, zero_method="wilcox", alternative="two-sided").pvalue)
+    return PairedDifference(
+        mean=mean,
+        stderr=se,
+        ci_low=mean - half,
+        ci_high=mean + half,
+        changed=int(np.count_nonzero(d)) / n,
+        pvalue=p,
+        n=n,
+        groups=k,
+        level=level,
     )
 
 
