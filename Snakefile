@@ -29,7 +29,8 @@ include: "workflow/rules/publish.smk"
 
 
 rule all:
-    """Every paper artefact whose stage exists (the others say why they cannot run yet)."""
+    """Every paper artefact whose stage exists (the others say why they cannot run yet); not the
+    targets beyond the paper (obstacle_count), which are built when named."""
     default_target: True
     input:
         target_files("all"),
@@ -145,6 +146,13 @@ rule fig15:
     """Fig. 15: extra mI for one added collection time (slopes of Fig. 13)."""
     input:
         target_files("fig15"),
+    localrule: True
+
+
+rule obstacle_count:
+    """Beyond the paper, not in `all`: mI against the number of obstacles (0-10000 at 50 robots)."""
+    input:
+        target_files("obstacle_count"),
     localrule: True
 
 

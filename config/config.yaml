@@ -40,6 +40,9 @@ sweeps:
   targets: [1, 5, 10, 15, 20, 30, 40, 50]
   # Table 6, Figs. 13-15.
   collect: [1, 5, 10, 15, 20, 30, 40, 50]
+  # Beyond the paper, target obstacle_count (not in `all`): 50 robots, 10 targets, with this
+  # many obstacles, each cell against the same episodes without obstacles.
+  obstacle_count: [0, 100, 300, 1000, 3000, 10000]
 
 # --- Stage 1 (paper §4.2): the behaviour data set, the trainings, Table 3, RNS ---
 dataset:

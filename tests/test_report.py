@@ -61,3 +61,27 @@ def test_sae_claim_without_episode_counts_compares_the_means(tmp_path):
     ).to_csv(path, index=False)
     got = verdicts({"table3": str(path)})
     assert got["SAE lowers the validation error but not mI (ReLU, Table 3)"] is False
+
+
+def effect(tmp_path, rows: list[tuple]) -> dict[str, str]:
+    """A hand-made Fig. 9 effect table: (strategy, population, rel, rel_se) per row."""
+    path = tmp_path / "fig9_effect.csv"
+    frame = pd.DataFrame(rows, columns=["strategy", "value", "rel", "rel_se"])
+    frame.to_csv(path, index=False)
+    return {"fig9_effect": str(path)}
+
+
+OBSTACLES = "With 100 obstacles, mI a little above the obstacle-free value (Fig. 9 against "
+OBSTACLES += "Table 4, every population)"
+
+
+def test_obstacle_claim_needs_every_strategy_above_zero_beyond_its_interval(tmp_path):
+    # PFSMS: mean of +0.5 and +0.3 = +0.4, half-width 1.96 * hypot(0.1, 0.1) / 2 = 0.139
+    above = [("pfsms", 25, 0.5, 0.1), ("pfsms", 50, 0.3, 0.1)]
+    assert verdicts(effect(tmp_path, above))[OBSTACLES] is True
+    # RPSO: +0.4 on average too, but with a half-width of 1.96 * hypot(0.5, 0.5) / 2 = 0.69
+    # the interval holds 0
+    noisy = effect(tmp_path, above + [("rpso", 25, 0.5, 0.5), ("rpso", 50, 0.3, 0.5)])
+    assert verdicts(noisy)[OBSTACLES] is False
+    ours = claims(noisy).set_index("claim").loc[OBSTACLES, "ours"]
+    assert ours == "RPSO +0.40% [-0.29, +1.09]; PFSMS +0.40% [+0.26, +0.54]"

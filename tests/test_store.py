@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import math
 import shutil
 import textwrap
 from pathlib import Path
@@ -357,23 +358,41 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     cfg = load_config("smoke.yaml")
     p = experiments.plan(cfg, repo=REPO)
     # population 2 + obstacles 2 + targets 2 + collect 2, the (50, 10, 10) world thrice, per
-    # strategy; plus one Table-3 evaluation per network
+    # strategy; beyond the paper, the obstacle counts but 0 and 100 (the (50, 10, 10) world
+    # without and with Fig. 9's obstacles); plus one Table-3 evaluation per network
     networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
-    assert len(p.store.keys("cell")) == 6 * len(cfg["strategies"]) + networks
+    counts = set(cfg["sweeps"]["obstacle_count"]) - {0, cfg["obstacles"]}
+    assert len(p.store.keys("cell")) == (6 + len(counts)) * len(cfg["strategies"]) + networks
     assert len(p.store.keys("train")) == networks
-    tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15"}
+    paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
+                    "fig9_effect"}  # fmt: skip
+    beyond = {"obstacle_count", "obstacle_count_effect"}
+    tables = paper_tables | beyond
     assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
     with_rnse = experiments.plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
-    assert set(with_rnse.tables) == tables | {f"wilcoxon_{s}" for s in experiments.SWEEPS}
+    paper_sweeps = [s for s, sw in experiments.SWEEPS.items() if not sw.beyond]
+    assert set(with_rnse.tables) == tables | {f"wilcoxon_{s}" for s in paper_sweeps}
     assert "results/tables/wilcoxon_population.csv" in with_rnse.files("table4")
     assert not p.pending and "results/tables/table3.csv" in p.files("all")
     assert p.files("report") == ["results/report/index.html"]
     assert "results/tables/table4.md" in p.files("table4")
     assert all(f.startswith("results/") for f in p.files("all"))
-    # the report reads every published table and figure
+    assert {"results/tables/fig9_effect.csv", "results/tables/fig9_effect.md"} <= set(
+        p.files("fig9")
+    )
+    # the target beyond the paper is built when named, not by `all`
+    extra = p.files("obstacle_count")
+    assert "results/figures/obstacle_count.png" in extra
+    assert "results/tables/obstacle_count_effect.md" in extra
+    assert not set(extra) & set(p.files("all"))
+    # the report reads every published table and figure of `all`
     report = p.report.inputs
-    assert {o.artefact.key for o in report["tables"]} == {a.key for a in p.tables.values()}
-    assert {o.artefact.key for o in report["figures"]} == {a.key for a in p.figures.values()}
+    assert {o.artefact.key for o in report["tables"]} == {
+        a.key for n, a in p.tables.items() if n not in beyond
+    }
+    assert {o.artefact.key for o in report["figures"]} == {
+        a.key for n, a in p.figures.items() if n != "obstacle_count"
+    }
     again = experiments.plan(load_config("smoke.yaml"), repo=REPO)
     assert [a.key for a in again.store] == [a.key for a in p.store]
 
@@ -386,9 +405,11 @@ def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
     assert cfg["sweeps"]["population"] == list(range(25, 201, 25))
     assert cfg["sweeps"]["targets"] == cfg["sweeps"]["collect"] == [1, 5, 10, 15, 20, 30, 40, 50]
     # per strategy: 8 populations x 2 environments + 8 target counts + 8 collection times
-    # - 2 shared cells; and one evaluation (strategy mlp) per trained network
+    # - 2 shared cells, + 4 obstacle counts beyond the paper (its 0 and 100 are shared); and
+    # one evaluation (strategy mlp) per trained network
     sweep_cells = [c for c in cells if c["strategy"] != "mlp"]
-    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2)
+    assert cfg["sweeps"]["obstacle_count"] == [0, 100, 300, 1000, 3000, 10000]
+    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2 + 4)
     assert {c["strategy"] for c in sweep_cells} == set(cfg["strategies"])
     networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
     assert len(cells) - len(sweep_cells) == networks >= 2 * 4  # DESIGN.md §6: at least 2 a type
@@ -406,12 +427,19 @@ def test_plan_changes_only_what_a_key_reaches():
     pop = copy.deepcopy(cfg)
     pop["sweeps"]["population"] = [50, 75]
     changed = experiments.plan(pop, repo=REPO)
-    for name in ("table4", "fig9"):
+    for name in ("table4", "fig9", "fig9_effect"):
         assert changed.tables[name].key != base.tables[name].key
     for name in ("table5", "table6", "fig12", "fig15"):
         assert changed.tables[name].key == base.tables[name].key
     for name in ("fig2", "fig8", "fig10", "fig15"):
         assert changed.figures[name].key == base.figures[name].key
+    counts = copy.deepcopy(cfg)
+    counts["sweeps"]["obstacle_count"] = [0, 100, 500]
+    beyond = experiments.plan(counts, repo=REPO)
+    for name in ("obstacle_count", "obstacle_count_effect"):
+        assert beyond.tables[name].key != base.tables[name].key
+    assert beyond.report.key == base.report.key  # not in the report, nor in `all`
+    assert beyond.tables["fig9_effect"].key == base.tables["fig9_effect"].key
     workers = dict(cfg, workers=7)
     assert [a.key for a in experiments.plan(workers, repo=REPO).store] == [
         a.key for a in base.store
@@ -568,6 +596,71 @@ def test_assemble_table_puts_ours_beside_the_papers(tmp_path):
     assert row["mI"] == 148.0 and row["paper_mI"] == 148.4 and row["diff_mI"] == pytest.approx(-0.4)
     assert row["episodes"] == 2 and row["censored"] == 0
     assert (tmp_path / "t.csv").read_text() == df.to_csv(index=False)
+
+
+def _episodes(path: Path, maps: list[int], runs: list[int], its: list[int]) -> Path:
+    frame = {"map": maps, "run": runs, "iterations": its, "censored": False}
+    pd.DataFrame(frame).to_csv(path, index=False)
+    return path
+
+
+def _world(robots: int, obstacles: int) -> dict:
+    return {"robots": robots, "targets": 10, "collect": 10, "obstacles": obstacles}
+
+
+def test_obstacle_effect_pairs_each_episode_with_its_twin_without_obstacles(tmp_path):
+    maps, runs = [0, 0, 1, 1], [0, 1, 0, 1]
+    free50 = _episodes(tmp_path / "f50.csv", maps, runs, [100, 110, 120, 130])
+    # the same episodes in another row order: 101, 110, 123, 130 -> d = [1, 0, 3, 0]
+    obst50 = _episodes(tmp_path / "o50.csv", [1, 0, 1, 0], [1, 1, 0, 0], [130, 110, 123, 101])
+    free25 = _episodes(tmp_path / "f25.csv", maps, runs, [200, 200, 200, 200])
+    obst25 = _episodes(tmp_path / "o25.csv", maps, runs, [200, 200, 200, 200])
+    specs = [
+        {"strategy": "pfsms", "seed": 0, "world": _world(50, 100)},
+        {"strategy": "pfsms", "seed": 0, "world": _world(25, 100)},
+        {"strategy": "pfsms", "seed": 0, "world": _world(25, 0)},
+        {"strategy": "pfsms", "seed": 0, "world": _world(50, 0)},
+    ]
+    spec = {"setting": "population", "world_key": "robots", "cells": specs}
+    out = tmp_path / "effect.csv"
+    df = experiments.obstacle_effect_table(spec, [obst50, obst25, free25, free50], out)
+    assert list(df["value"]) == [25, 50] and (df["obstacles"] == 100).all()
+    r = df[df["value"] == 50].iloc[0]
+    # clustered by map: maps 0 and 1 changed by [1, 0] and [3, 0]
+    ref = stats.paired_difference([100, 110, 120, 130], [101, 110, 123, 130], groups=maps)
+    assert ref.groups == 2 and r["maps"] == 2
+    assert r["mI_free"] == 115.0 and r["mI"] == 116.0 and r["diff"] == 1.0
+    assert r["diff_low"] == pytest.approx(ref.ci_low) and r["p"] == pytest.approx(ref.pvalue)
+    assert r["rel"] == pytest.approx(100 / 115) and r["changed"] == 0.5
+    assert r["rel_high"] == pytest.approx(100 * ref.ci_high / 115)
+    unchanged = df[df["value"] == 25].iloc[0]
+    assert unchanged["diff"] == 0.0 and unchanged["changed"] == 0.0 and np.isnan(unchanged["p"])
+    assert pd.read_csv(out)["diff_se"].tolist() == pytest.approx(df["diff_se"].tolist())
+    pooled = experiments.pooled_effect(df).iloc[0]
+    assert pooled["settings"] == 2 and pooled["above"] == 1
+    assert pooled["rel"] == pytest.approx(50 / 115)
+    half = 1.959964 * math.hypot(0.0, 100 * ref.stderr / 115) / 2
+    assert pooled["rel_low"] == pytest.approx(50 / 115 - half)
+    md = experiments.markdown_table({"kind": "effect", "title": "T"}, out, tmp_path / "e.md")
+    assert "| 50 | +0.87% [" in md and "| mean | +0.43% [" in md and "1 of 2" in md
+
+
+def test_obstacle_effect_refuses_cells_it_cannot_pair(tmp_path):
+    a = _episodes(tmp_path / "a.csv", [0, 0], [0, 1], [100, 110])
+    b = _episodes(tmp_path / "b.csv", [0, 1], [0, 0], [100, 110])
+    obst = {"strategy": "pfsms", "seed": 0, "world": _world(50, 100)}
+    other = {"strategy": "pfsms", "seed": 1, "world": _world(50, 0)}  # another seed: no twin
+    spec = {"setting": "population", "world_key": "robots", "cells": [obst, other]}
+    with pytest.raises(ValueError, match="no cell of the same strategy"):
+        experiments.obstacle_effect_table(spec, [a, a], tmp_path / "e.csv")
+    twin = {**other, "seed": 0}
+    spec["cells"] = [obst, twin]
+    with pytest.raises(ValueError, match="same .map, run. episodes"):
+        experiments.obstacle_effect_table(spec, [a, b], tmp_path / "e.csv")
+    spec["cells"] = [twin, twin]
+    with pytest.raises(ValueError, match="no cell with obstacles"):
+        experiments.obstacle_effect_table(spec, [a, a], tmp_path / "e.csv")
+    assert not (tmp_path / "e.csv").exists()
 
 
 def test_slopes_reproduce_the_papers_figures_12_and_15(tmp_path):

@@ -28,9 +28,11 @@ CONFIGS = {"default": [], "smoke": ["config/smoke.yaml"], "paper": ["config/pape
 SMOKE_LIMIT_S = 180
 SMOKE = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
 READY = [t for t in experiments.TARGETS if t not in experiments.PENDING]
-#: The published tables and figures of the ready targets.
-TABLES = sorted({t for r in READY for t in experiments.TARGETS[r][0]})
-FIGURES = sorted({f for r in READY for f in experiments.TARGETS[r][1]})
+#: The ready targets of the paper, the ones `all` builds (not those beyond the paper).
+PAPER = [t for t in READY if t not in experiments.BEYOND_TARGETS]
+#: The published tables and figures of `all`.
+TABLES = sorted({t for r in PAPER for t in experiments.TARGETS[r][0]})
+FIGURES = sorted({f for r in PAPER for f in experiments.TARGETS[r][1]})
 
 
 def smoke_plan() -> experiments.Plan:
@@ -190,7 +192,8 @@ def test_all_plans_every_ready_target_and_no_pending_one(fresh):
     assert counts["all"] == 1
     files = plan_of().files("all")
     assert counts["publish_table"] == sum(f.endswith(".csv") for f in files) > len(TABLES)
-    assert counts["publish_markdown"] == sum(f.endswith(".md") for f in files) == 4
+    # Tables 3-6, and beyond the paper the change that Fig. 9's obstacles cause
+    assert counts["publish_markdown"] == sum(f.endswith(".md") for f in files) == 5
     assert counts["publish_figure"] == len(FIGURES) == sum(f.endswith(".png") for f in files)
     assert counts["train"] == 4 * 2 and counts["evolve"] == 2 and counts["dataset"] == 1
     assert counts["publish_report"] == 1
@@ -287,19 +290,52 @@ def test_changing_the_population_list_reruns_only_population_sweeps(built, tmp_p
         smk(built["repo"], "-n", "all", configs=["config/smoke.yaml", str(override)])
     )
     # one new population, with and without obstacles, per strategy; Table 4 and Fig. 9's table;
-    # Figs. 6, 7, 9; Table 4 in Markdown; the report, which shows them all
+    # the change that Fig. 9's obstacles cause; Figs. 6, 7, 9; Table 4 and that change in
+    # Markdown; the report, which shows them all
     assert counts == {
         "cell": 2 * len(SMOKE["strategies"]),
         "sweep_table": 2,
-        "publish_table": 2,
+        "obstacle_effect": 1,
+        "publish_table": 3,
         "sweep_figure": 3,
         "publish_figure": 3,
-        "markdown": 1,
-        "publish_markdown": 1,
+        "markdown": 2,
+        "publish_markdown": 2,
         "report_notebook": 1,
         "publish_report": 1,
         "all": 1,
     }
+
+
+def test_the_obstacle_count_target_beyond_the_paper_builds_alone(built, tmp_path):
+    repo = built["repo"]
+    override = tmp_path / "counts.yaml"
+    override.write_text("sweeps:\n  obstacle_count: [100, 300]\n")
+    configs = ["config/smoke.yaml", str(override)]
+    # the obstacle-free twins and the 100-obstacle cell are those `all` built (50 robots, 10
+    # targets); only 300 obstacles is new, per strategy
+    counts = job_counts(smk(repo, "-n", "obstacle_count", configs=configs))
+    assert counts == {
+        "cell": len(SMOKE["strategies"]),
+        "sweep_table": 1,
+        "obstacle_effect": 1,
+        "effect_figure": 1,
+        "markdown": 1,
+        "publish_table": 2,
+        "publish_markdown": 1,
+        "publish_figure": 1,
+        "obstacle_count": 1,
+    }
+    r = smk(repo, "obstacle_count", configs=configs)
+    assert r.returncode == 0, output(r)[-3000:]
+    effect = (repo / "results/tables/obstacle_count_effect.csv").read_text().splitlines()
+    assert effect[0].startswith("strategy,setting,value,") and len(effect) == 1 + 2 * len(
+        SMOKE["strategies"]
+    )
+    assert (repo / "results/figures/obstacle_count.pdf").is_file()
+    md = (repo / "results/tables/obstacle_count_effect.md").read_text()
+    assert "| 300 | " in md and "mean" not in md  # no mean over obstacle counts
+    assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}  # nor in the report
 
 
 def test_an_unrelated_key_reruns_nothing(built, tmp_path):

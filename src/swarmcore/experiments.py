@@ -5,6 +5,9 @@
 * :func:`assemble_table` turns the cells of a sweep into a tidy table, our mI and dI beside
   the paper's and the difference (Tables 4-6).
 * :func:`slope_table` computes the slopes of Figs. 12 and 15 from such a table.
+* :func:`obstacle_effect_table`, beyond the paper, measures what obstacles change, episode by
+  episode: each cell with obstacles against the same cell without (Fig. 9 against Table 4,
+  and the optional sweep over the number of obstacles).
 * :func:`plan` turns a config into the DAG of hash-keyed artefacts (:mod:`swarmcore.store`)
   and the published names (``results/tables/table4.csv`` ...) that the Snakefile serves.
 
@@ -61,6 +64,7 @@ class Sweep:
     obstacles: bool  # run in the environment with obstacles (Fig. 8-9)
     paper: str | None  # file under config/paper_values with the paper's numbers
     xlabel: str
+    beyond: bool = False  # not the paper's: an optional target, in neither `all` nor the report
 
 
 SWEEPS: dict[str, Sweep] = {
@@ -88,6 +92,17 @@ SWEEPS: dict[str, Sweep] = {
         "table6.csv",
         "collection times of targets",
     ),
+    # Beyond the paper: how many obstacles it takes for the avoidance rule to cost anything.
+    "obstacle_count": Sweep(
+        "obstacle_count",
+        "obstacles",
+        "obstacles",
+        "obstacle_count",
+        False,
+        None,
+        "number of 1 x 1 obstacles (50 robots, 10 targets)",
+        beyond=True,
+    ),
 }
 
 
@@ -108,9 +123,14 @@ class Plan:
         return [t for t in self.targets if t not in self.pending]
 
     def files(self, target: str) -> list[str]:
-        """The published files a target stands for; a pending target raises with the reason."""
+        """The published files a target stands for; a pending target raises with the reason.
+
+        ``all`` is every ready target of the paper; the targets beyond it
+        (:data:`BEYOND_TARGETS`) are asked for by name.
+        """
         if target == "all":
-            return sorted({f for t in self.ready_targets for f in self.targets[t]})
+            paper = [t for t in self.ready_targets if t not in BEYOND_TARGETS]
+            return sorted({f for t in paper for f in self.targets[t]})
         if target in self.pending:
             raise PendingStageError(self.pending[target])
         return self.targets[target]
@@ -358,6 +378,113 @@ def slope_table(
     return out_df
 
 
+def _free_of_obstacles(cell: Mapping[str, Any]) -> str:
+    """A cell's parameters with no obstacles, as a key that finds its obstacle-free twin."""
+    import json
+
+    return json.dumps({**cell, "world": {**cell["world"], "obstacles": 0}}, sort_keys=True)
+
+
+def obstacle_effect_table(
+    spec: Mapping[str, Any], cells: Sequence[str | os.PathLike], out: str | os.PathLike
+) -> pd.DataFrame:
+    """Beyond the paper: the change in iterations that obstacles cause, per cell, episode by
+    episode (Fig. 9's remark "the mI in obstructive environments is a little higher").
+
+    ``spec["cells"]`` lists the cell parameters in the order of ``cells`` (their episode CSVs):
+    cells with obstacles and, for each, its twin without (the same strategy, world, maps, runs
+    and seed). A map's targets do not depend on its obstacles (:func:`swarmcore.world.make_map`
+    draws them first) and a run's stream is the same, so the two cells run the same episodes
+    and differ only from a robot's first obstacle on: the pairs resolve changes far below the
+    cells' spread (:func:`swarmcore.stats.paired_difference`). The runs of one map share its
+    obstacles, so the pairs are clustered by map: the standard error is the cluster-robust
+    one over the maps, and the test is on the maps' mean differences. (On Fig. 9's default
+    cells that error is 0.8-1.5 times, median 1.06, the one that takes the 1000 pairs as
+    independent; with 10000 obstacles up to 2.1 times.) One row per cell with
+    obstacles: strategy, setting, value, robots, targets, collect, obstacles, episodes, maps,
+    mI_free, mI, diff (mean of with - without), diff_se, diff_low and diff_high (the 95% t
+    interval), rel, rel_se, rel_low, rel_high (the same in % of mI_free, taken as fixed),
+    changed (the share of episodes whose iterations differ) and p (two-sided Wilcoxon
+    signed-rank test of the maps' mean differences, NaN when no episode changed).
+    """
+    import pandas as pd
+
+    from .stats import paired_difference
+
+    if len(spec["cells"]) != len(cells):
+        raise ValueError(f"{len(spec['cells'])} cell specs but {len(cells)} cell files")
+    free = {
+        _free_of_obstacles(c): path
+        for c, path in zip(spec["cells"], cells, strict=True)
+        if int(c["world"]["obstacles"]) == 0
+    }
+    rows = []
+    for cell, path in zip(spec["cells"], cells, strict=True):
+        w = cell["world"]
+        if int(w["obstacles"]) == 0:
+            continue
+        twin = free.get(_free_of_obstacles(cell))
+        if twin is None:
+            raise ValueError(
+                f"{cell['strategy']} with {w['obstacles']} obstacles ({path}): no cell of the "
+                "same strategy, world, episodes and seed without obstacles among the inputs"
+            )
+        a = pd.read_csv(twin).sort_values(["map", "run"], kind="stable")
+        b = pd.read_csv(path).sort_values(["map", "run"], kind="stable")
+        if not np.array_equal(a[["map", "run"]].to_numpy(), b[["map", "run"]].to_numpy()):
+            raise ValueError(f"{path} and {twin} do not hold the same (map, run) episodes")
+        d = paired_difference(
+            a["iterations"].to_numpy(float),
+            b["iterations"].to_numpy(float),
+            groups=a["map"].to_numpy(),
+        )
+        base = float(a["iterations"].mean())
+        rows.append(
+            {
+                "strategy": cell["strategy"], "setting": spec["setting"],
+                "value": int(w[spec["world_key"]]), "robots": w["robots"],
+                "targets": w["targets"], "collect": w["collect"], "obstacles": w["obstacles"],
+                "episodes": d.n, "maps": d.groups, "mI_free": base,
+                "mI": float(b["iterations"].mean()),
+                "diff": d.mean, "diff_se": d.stderr, "diff_low": d.ci_low,
+                "diff_high": d.ci_high, "rel": 100.0 * d.mean / base,
+                "rel_se": 100.0 * d.stderr / base, "rel_low": 100.0 * d.ci_low / base,
+                "rel_high": 100.0 * d.ci_high / base, "changed": d.changed, "p": d.pvalue,
+            }
+        )  # fmt: skip
+    if not rows:
+        raise ValueError("obstacle_effect_table: no cell with obstacles among the inputs")
+    df = pd.DataFrame(rows)
+    order = {s: i for i, s in enumerate(_order(df["strategy"].unique()))}
+    df = df.sort_values(
+        ["strategy", "value"], key=lambda c: c.map(order) if c.name == "strategy" else c
+    ).reset_index(drop=True)
+    atomic_write(out, lambda p: df.to_csv(p, index=False, float_format="%.6g"))
+    return df
+
+
+def pooled_effect(effect: pd.DataFrame) -> pd.DataFrame:
+    """Per strategy, the mean of an :func:`obstacle_effect_table`'s ``rel`` over its settings,
+    with a 95% normal interval from the settings' ``rel_se`` taken as independent (the cells
+    of different settings run on the same maps, but with other worlds; no other dependence is
+    modelled). Columns: strategy, settings, rel, rel_low, rel_high, above (settings with
+    rel > 0)."""
+    import pandas as pd
+
+    rows = []
+    for s in _order(effect["strategy"].unique()):
+        d = effect[effect["strategy"] == s]
+        k = len(d)
+        rel = float(d["rel"].mean())
+        half = 1.959964 * float(np.sqrt((d["rel_se"] ** 2).sum())) / k
+        rows.append(
+            {"strategy": s, "settings": k, "rel": rel, "rel_low": rel - half,
+             "rel_high": rel + half, "above": int((d["rel"] > 0).sum())}
+        )  # fmt: skip
+    columns = ["strategy", "settings", "rel", "rel_low", "rel_high", "above"]
+    return pd.DataFrame(rows, columns=columns)
+
+
 #: The strategies the paper tests against every other one (§5: two-sided rank-sum tests).
 TESTED = ("rns", "rnse")
 
@@ -425,6 +552,38 @@ def _ours_paper(ours: float, paper: float) -> str:
     return f"{ours:.1f} ({paper:.1f}, {100.0 * (ours - paper) / paper:+.1f}%)"
 
 
+def _effect_markdown(df: pd.DataFrame, title: str, *, pooled: bool) -> str:
+    """An :func:`obstacle_effect_table` as Markdown: a row per setting, a column per strategy,
+    and with ``pooled`` their :func:`pooled_effect` (over populations; not over obstacle
+    counts, where a mean of 100 and 10000 obstacles means nothing)."""
+    strategies = _order(df["strategy"].unique())
+
+    def pct(rel: float, lo: float, hi: float) -> str:
+        return f"{rel:+.2f}% [{lo:+.2f}, {hi:+.2f}]"
+
+    rows = [[df["setting"].iloc[0]] + [LABELS.get(s, s) for s in strategies]]
+    for v in sorted(df["value"].unique()):
+        row = [str(v)]
+        for s in strategies:
+            d = df[(df["strategy"] == s) & (df["value"] == v)]
+            row.append("" if d.empty else pct(*d[["rel", "rel_low", "rel_high"]].iloc[0]))
+        rows.append(row)
+    if pooled:
+        mean = pooled_effect(df).set_index("strategy")
+        rows.append(
+            ["mean"] + [pct(*mean.loc[s, ["rel", "rel_low", "rel_high"]]) for s in strategies]
+        )
+        rows.append(["settings above"] + [f"{mean.loc[s, 'above']} of {mean.loc[s, 'settings']}"
+                                          for s in strategies])  # fmt: skip
+    obstacles = sorted(int(o) for o in df["obstacles"].unique())
+    changed = 100.0 * float(df["changed"].mean())
+    return (
+        f"{title}\n\nmI with obstacles ({', '.join(map(str, obstacles))}) against the same "
+        "episodes without, in % of the obstacle-free mI, with the 95% interval of the paired "
+        f"difference. {changed:.0f}% of the episodes changed at all.\n\n" + _md(rows)
+    )
+
+
 def markdown_table(
     spec: Mapping[str, Any],
     table: str | os.PathLike,
@@ -434,9 +593,11 @@ def markdown_table(
     """A published table as Markdown: ours, then (the paper's, the difference in %).
 
     ``spec['kind']``: ``sweep`` (Tables 4-6: one row per setting, a column per strategy, mI
-    then dI) or ``networks`` (Table 3). With ``wilcoxon`` (a :func:`wilcoxon_table`), an RNS or
-    RNSE entry is followed by ``= X`` for each strategy X from which it does not differ
-    significantly (two-sided rank-sum test, p >= 0.05), the way the paper's text reports them.
+    then dI), ``networks`` (Table 3) or ``effect`` (an :func:`obstacle_effect_table`: the
+    change in % with its interval per setting and strategy, and their mean). With
+    ``wilcoxon`` (a :func:`wilcoxon_table`), an RNS or RNSE entry is followed by ``= X`` for
+    each strategy X from which it does not differ significantly (two-sided rank-sum test,
+    p >= 0.05), the way the paper's text reports them.
     """
     import pandas as pd
 
@@ -456,6 +617,10 @@ def markdown_table(
             f"{title}\n\nOurs (the paper's, difference). Errors: MSE on (heading / pi, state).\n\n"
         )
         atomic_write(out, lambda p: p.write_text(text + _md(rows)))
+        return text
+    if spec["kind"] == "effect":
+        text = _effect_markdown(df, title, pooled=bool(spec.get("pooled", True)))
+        atomic_write(out, lambda p: p.write_text(text))
         return text
     same: dict[tuple[str, int], list[str]] = {}
     if wilcoxon is not None:
@@ -512,6 +677,8 @@ STAGE_CODE: dict[str, tuple[list[str], str]] = {
     "select": (["swarmcore.learning:select_network"], "select.py"),
     "evolve": (["swarmcore.learning:evolve"], "evolve.py"),
     "evolution_figure": (["swarmcore.plots:evolution_figure"], "evolution_figure.py"),
+    "obstacle_effect": (["swarmcore.experiments:obstacle_effect_table"], "obstacle_effect.py"),
+    "effect_figure": (["swarmcore.plots:effect_figure"], "effect_figure.py"),
 }
 
 #: Targets whose stages do not exist yet, and why.
@@ -528,7 +695,7 @@ TARGETS: dict[str, tuple[list[str], list[str]]] = {
     "fig6": ([], ["fig6"]),
     "fig7": ([], ["fig7"]),
     "fig8": ([], ["fig8"]),
-    "fig9": (["fig9"], ["fig9"]),
+    "fig9": (["fig9", "fig9_effect"], ["fig9"]),
     "fig10": ([], ["fig10"]),
     "fig11": ([], ["fig11"]),
     "fig12": (["fig12"], ["fig12"]),
@@ -536,7 +703,10 @@ TARGETS: dict[str, tuple[list[str], list[str]]] = {
     "fig14": ([], ["fig14"]),
     "fig15": (["fig15"], ["fig15"]),
     "report": ([], []),  # results/report/index.html, added by plan()
+    "obstacle_count": (["obstacle_count", "obstacle_count_effect"], ["obstacle_count"]),
 }
+#: Targets beyond the paper: built when named, not by `all`, and not in the report.
+BEYOND_TARGETS = ("obstacle_count",)
 
 #: Published tables: name -> (sweep, kind).
 TABLES = {
@@ -544,6 +714,7 @@ TABLES = {
     "table5": ("targets", "sweep"),
     "table6": ("collect", "sweep"),
     "fig9": ("obstacles", "sweep"),
+    "obstacle_count": ("obstacle_count", "sweep"),
     "fig12": ("targets", "slopes"),
     "fig15": ("collect", "slopes"),
 }
@@ -562,6 +733,21 @@ SLOPE_FIGURES = {
     "fig15": ("collect", "Fig. 15: extra mI for one added collection time"),
 }
 WORLD_FIGURES = {"fig2": False, "fig8": True}  # name -> with obstacles
+#: Beyond the paper: published tables of what obstacles change, episode by episode
+#: (:func:`obstacle_effect_table`): name -> the sweep whose cells with obstacles are paired
+#: with their twins without.
+EFFECT_TABLES = {
+    "fig9_effect": "obstacles",  # Fig. 9 against Table 4
+    "obstacle_count_effect": "obstacle_count",
+}
+#: ... and their figures: name -> (effect table, title, x axis scale).
+EFFECT_FIGURES = {
+    "obstacle_count": (
+        "obstacle_count_effect",
+        "Beyond the paper: mI with obstacles against the same episodes without",
+        "log",
+    ),
+}
 #: Beyond the paper: figures with the travel-time lower bound drawn in.
 BOUND_FIGURES = ("fig6", "fig10")
 
@@ -896,11 +1082,18 @@ def _plan_report(
     root: str,
     repo: Path,
 ) -> store.Artefact:
-    """The report (DESIGN.md §5.6): every published table and figure, and the claims."""
-    tables = {n: store.Output(a, "table") for n, a in sorted(p.tables.items())}
-    figures = {n: store.Output(a, "png") for n, a in sorted(p.figures.items())}
-    markdown = {n: store.Output(a, "markdown") for n, a in sorted(p.markdown.items())}
-    prov = {n: store.Output(a, "provenance") for n, a in {**p.tables, **p.figures}.items()}
+    """The report (DESIGN.md §5.6): every published table and figure of `all`, and the claims."""
+    skip_tables = {n for t in BEYOND_TARGETS for n in TARGETS[t][0]}
+    skip_figures = {n for t in BEYOND_TARGETS for n in TARGETS[t][1]}
+
+    def paper(d: Mapping[str, store.Artefact], skip: set[str]) -> dict[str, store.Artefact]:
+        return {n: a for n, a in sorted(d.items()) if n not in skip}
+
+    p_tables, p_figures = paper(p.tables, skip_tables), paper(p.figures, skip_figures)
+    tables = {n: store.Output(a, "table") for n, a in p_tables.items()}
+    figures = {n: store.Output(a, "png") for n, a in p_figures.items()}
+    markdown = {n: store.Output(a, "markdown") for n, a in paper(p.markdown, skip_tables).items()}
+    prov = {n: store.Output(a, "provenance") for n, a in {**p_tables, **p_figures}.items()}
     extra = {
         f"{a.rule}: {a.params.get('optimiser', a.params.get('network', ''))}": store.Output(
             a, "summary"
@@ -1037,7 +1230,7 @@ def plan(
         )
 
     if any(t in strategies for t in TESTED):
-        for sw in SWEEPS.values():
+        for sw in (sw for sw in SWEEPS.values() if not sw.beyond):
             table = tables[sw.name]
             p.tables[f"wilcoxon_{sw.name}"] = st.add(
                 store.Artefact(
@@ -1066,6 +1259,26 @@ def plan(
     for name, (sweep, kind) in TABLES.items():
         p.tables[name] = tables[sweep] if kind == "sweep" else slopes[sweep]
 
+    for name, sweep in EFFECT_TABLES.items():
+        sw = SWEEPS[sweep]
+        paired = []
+        for c in tables[sweep].inputs["cells"]:
+            if c.params["world"]["obstacles"]:
+                twin = cell(c.params["strategy"], {**c.params["world"], "obstacles": 0})
+                paired += [c, twin]
+        paired = list({c.key: c for c in paired}.values())
+        p.tables[name] = st.add(
+            store.Artefact(
+                "obstacle_effect",
+                {"setting": sw.setting, "world_key": sw.world_key,
+                 "cells": [c.params for c in paired]},
+                {"cells": paired},
+                code["obstacle_effect"],
+                {"table": "effect.csv"},
+                root=root,
+            )
+        )  # fmt: skip
+
     for name, (sweep, metric, title) in SWEEP_FIGURES.items():
         sw = SWEEPS[sweep]
         params = {
@@ -1086,6 +1299,20 @@ def plan(
                 params,
                 inputs,
                 code["sweep_figure"],
+                {"png": "figure.png", "pdf": "figure.pdf"},
+                root=root,
+            )
+        )
+    for name, (effect, title, xscale) in EFFECT_FIGURES.items():
+        sw = SWEEPS[EFFECT_TABLES[effect]]
+        params = {"title": title, "xlabel": sw.xlabel, "xscale": xscale, "figure": name,
+                  "mark": int(config["obstacles"]), "mark_label": "Fig. 9"}  # fmt: skip
+        p.figures[name] = st.add(
+            store.Artefact(
+                "effect_figure",
+                params,
+                {"table": p.tables[effect]},
+                code["effect_figure"],
                 {"png": "figure.png", "pdf": "figure.pdf"},
                 root=root,
             )
@@ -1134,17 +1361,23 @@ def plan(
         "table4": "Table 4: population 25-200 (10 targets)",
         "table5": "Table 5: number of targets (50 robots)",
         "table6": "Table 6: collection times (50 robots, 10 targets)",
+        "fig9_effect": "Beyond the paper: what 100 obstacles change (Fig. 9 against Table 4)",
+        "obstacle_count_effect": "Beyond the paper: what the number of obstacles changes "
+        "(50 robots, 10 targets)",
     }
     for name, title in titles.items():
         inputs = {"table": p.tables[name]}
         w = f"wilcoxon_{wilcoxon.get(name)}"
         if w in p.tables:
             inputs["wilcoxon"] = p.tables[w]
-        kind = "networks" if name == "table3" else "sweep"
+        kind = "networks" if name == "table3" else "effect" if name in EFFECT_TABLES else "sweep"
+        spec = {"kind": kind, "title": title, "table": name}
+        if kind == "effect":
+            spec["pooled"] = SWEEPS[EFFECT_TABLES[name]].world_key != "obstacles"
         p.markdown[name] = st.add(
             store.Artefact(
                 "markdown",
-                {"kind": kind, "title": title, "table": name},
+                spec,
                 inputs,
                 code["markdown"],
                 {"markdown": "table.md"},

@@ -201,6 +201,66 @@ def sweep_figure(
     _save(fig, png, pdf)
 
 
+def effect_figure(
+    effect: str | os.PathLike,
+    png: str | os.PathLike,
+    pdf: str | os.PathLike,
+    *,
+    title: str,
+    xlabel: str,
+    xscale: str = "linear",
+    mark: float | None = None,
+    mark_label: str | None = None,
+) -> None:
+    """Beyond the paper: the change in mI that obstacles cause, in % of the obstacle-free mI,
+    with the 95% interval of the paired difference, against the setting (an
+    :func:`swarmcore.experiments.obstacle_effect_table`). ``xscale`` ``log`` spreads obstacle
+    counts over decades; the settings are offset a little per strategy so that the intervals
+    do not hide each other. ``mark``: a setting to draw a vertical line at (``mark_label``)."""
+    if xscale not in ("linear", "log"):
+        raise ValueError(f"xscale must be linear or log, not {xscale!r}")
+    df = pd.read_csv(effect)
+    plt.rcParams.update(STYLE)
+    fig, ax = plt.subplots(figsize=(6.0, 4.2))
+    strategies = [s for s in PAPER_ORDER if s in set(df["strategy"])]
+    strategies += sorted(set(df["strategy"]) - set(strategies))
+    values = sorted(df["value"].unique())
+    for i, s in enumerate(strategies):
+        st = _style(s)
+        d = df[df["strategy"] == s].sort_values("value")
+        k = i - (len(strategies) - 1) / 2
+        if xscale == "log":
+            x = d["value"] * (1.0 + 0.025 * k)
+        else:
+            x = d["value"] + 0.01 * k * ((values[-1] - values[0]) or 1)
+        line = ax.errorbar(
+            x, d["rel"], yerr=[d["rel"] - d["rel_low"], d["rel_high"] - d["rel"]],
+            color=st["color"], marker=st["marker"], markersize=4, linewidth=1.2, capsize=2,
+            label=_label(s),
+        )[0]  # fmt: skip
+        if st["dashes"]:
+            line.set_dashes(st["dashes"])
+    ax.axhline(0.0, color="#555555", linewidth=0.8)
+    if mark is not None:
+        ax.axvline(mark, color="#555555", linestyle=":", linewidth=1.0)
+        if mark_label:
+            ax.annotate(
+                mark_label, (mark, 0.0), xycoords=("data", "axes fraction"), xytext=(3, 4),
+                textcoords="offset points", fontsize=7, color="#555555",
+            )  # fmt: skip
+    if xscale == "log":
+        ax.set_xscale("log")
+        ax.minorticks_off()
+    ax.set_xticks(values)
+    ax.set_xticklabels([str(v) for v in values])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("change in mI (% of the obstacle-free mI)")
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=7, frameon=True, loc="upper left")
+    fig.tight_layout()
+    _save(fig, png, pdf)
+
+
 def slope_figure(
     slopes: str | os.PathLike,
     png: str | os.PathLike,

@@ -17,7 +17,7 @@ from typing import Any
 
 import pandas as pd
 
-from .experiments import LABELS
+from .experiments import LABELS, pooled_effect
 from .io import atomic_write
 
 #: §5.2: the paper's ordering at 50 robots and 10 targets, best first.
@@ -152,18 +152,19 @@ def claims(tables: Mapping[str, str | os.PathLike]) -> pd.DataFrame:
                 f"mI {b['mI']:.1f} vs {a['mI']:.1f} ({rel:+.1f}%)",
                 abs(rel) <= 5.0,
             )
-    if "fig9" in t and "table4" in t:
-        o, f = t["fig9"], t["table4"]
-        up = []
-        for s in sorted(set(o["strategy"]) & set(f["strategy"])):
-            a, b = _cell(o, s, 50), _cell(f, s, 50)
-            if a is not None and b is not None:
-                up.append((s, float(a["mI"]) - float(b["mI"])))
+    if "fig9_effect" in t:
+        # Episode by episode (experiments.obstacle_effect_table), over every population: a
+        # strategy is "a little above" when the 95% interval of its mean change lies above 0.
+        pooled = pooled_effect(t["fig9_effect"])
         add(
-            "With 100 obstacles, mI a little above the obstacle-free value (Fig. 9, 50 robots)",
+            "With 100 obstacles, mI a little above the obstacle-free value (Fig. 9 against "
+            "Table 4, every population)",
             "a little above for every strategy",
-            ", ".join(f"{_label(s)} {d:+.1f}" for s, d in up),
-            all(d > 0 for _, d in up) if up else None,
+            "; ".join(
+                f"{_label(r.strategy)} {r.rel:+.2f}% [{r.rel_low:+.2f}, {r.rel_high:+.2f}]"
+                for r in pooled.itertuples()
+            ),
+            bool((pooled["rel_low"] > 0).all()) if len(pooled) else None,
         )
     return pd.DataFrame(rows, columns=["claim", "paper", "ours", "reproduced"])
 

@@ -81,3 +81,26 @@ rule world_figure:
         code=store_param("world_figure", "code"),
     script:
         "../scripts/world_figure.py"
+
+
+rule effect_figure:
+    """Beyond the paper: the change in mI that obstacles cause, with its interval."""
+    input:
+        unpack(store_inputs("effect_figure")),
+    output:
+        png="results/store/effect_figure/{key}/figure.png",
+        pdf="results/store/effect_figure/{key}/figure.pdf",
+        provenance="results/store/effect_figure/{key}/provenance.json",
+    log:
+        "results/logs/effect_figure/{key}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        key=store_param("effect_figure", "key"),
+        spec=store_param("effect_figure", "spec"),
+        seeds=store_param("effect_figure", "seeds"),
+        code=store_param("effect_figure", "code"),
+    script:
+        "../scripts/effect_figure.py"

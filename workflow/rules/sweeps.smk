@@ -1,5 +1,6 @@
 # The experiments of the paper's §5: one job per sweep cell (a strategy in one world,
-# maps x runs_per_map episodes), then one table per sweep and the slopes of Figs. 12 and 15.
+# maps x runs_per_map episodes), then one table per sweep and the slopes of Figs. 12 and 15;
+# beyond the paper, the paired change that obstacles cause.
 # A cell is keyed by its world, strategy, episodes, seed and code, not by the sweep asking for
 # it, so cells shared by several sweeps (50 robots, 10 targets, 10 collection times) run once.
 
@@ -71,6 +72,28 @@ rule slopes:
         code=store_param("slopes", "code"),
     script:
         "../scripts/slopes.py"
+
+
+rule obstacle_effect:
+    """Beyond the paper: each cell with obstacles against its twin without, episode by episode."""
+    input:
+        unpack(store_inputs("obstacle_effect")),
+    output:
+        table="results/store/obstacle_effect/{key}/effect.csv",
+        provenance="results/store/obstacle_effect/{key}/provenance.json",
+    log:
+        "results/logs/obstacle_effect/{key}.log",
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        key=store_param("obstacle_effect", "key"),
+        spec=store_param("obstacle_effect", "spec"),
+        seeds=store_param("obstacle_effect", "seeds"),
+        code=store_param("obstacle_effect", "code"),
+    script:
+        "../scripts/obstacle_effect.py"
 
 
 rule wilcoxon:

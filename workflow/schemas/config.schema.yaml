@@ -134,10 +134,12 @@ properties:
     maximum: 100000
 
   sweeps:
-    description: The settings of each of the paper's sweeps (§5.2-5.4).
+    description: >
+      The settings of each of the paper's sweeps (§5.2-5.4), and of the sweep beyond it
+      (obstacle_count).
     type: object
     additionalProperties: false
-    required: [population, targets, collect]
+    required: [population, targets, collect, obstacle_count]
     properties:
       population:
         description: >
@@ -157,6 +159,13 @@ properties:
           1, 5, 10, 15, 20, 30, 40, 50. Each 1 to 1000.
         allOf: [{$ref: "#/$defs/settings"}]
         items: {type: integer, minimum: 1, maximum: 1000}
+      obstacle_count:
+        description: >
+          Beyond the paper (target obstacle_count, not in `all`): numbers of 1 x 1 obstacles
+          at the default world (50 robots, 10 targets), each cell against the same episodes
+          without obstacles. Each 0 to 100000.
+        allOf: [{$ref: "#/$defs/settings"}]
+        items: {type: integer, minimum: 0, maximum: 100000}
 
   dataset:
     description: >
