@@ -9,6 +9,7 @@ over: the second time after deleting results/, to show that the tables come back
 from __future__ import annotations
 
 import ast
+import os
 import re
 import shutil
 import subprocess
@@ -266,6 +267,12 @@ def test_smoke_all_runs_in_time_and_publishes_every_ready_target(built):
     # every stored artefact has its provenance record beside it
     for folder in (repo / "results/store").glob("*/*"):
         assert (folder / "provenance.json").is_file(), folder
+    # stored and published files have the mode a plain open gives, not a temporary file's 0600
+    umask = os.umask(0)
+    os.umask(umask)
+    for f in [*(repo / "results/store").glob("*/*/*"), *(repo / "results").glob("*/*.*")]:
+        if f.is_file() and "/logs/" not in f.as_posix():
+            assert f.stat().st_mode & 0o777 == 0o666 & ~umask, f
 
 
 def test_nothing_to_be_done_after_a_build(built):

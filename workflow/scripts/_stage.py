@@ -5,9 +5,10 @@ puts the checkout's ``src/`` first on ``sys.path`` (so a copy of the repository 
 code, the code its artefact keys were computed from), caps numba's threads at the job's
 ``threads`` (Snakemake sets OMP_NUM_THREADS and friends, not NUMBA_NUM_THREADS), and sends
 stderr and logging to the rule's log file. On success it writes the provenance record
-(``output.provenance``) from the job's params, inputs, outputs and wall time. Before and after
-the work it checks that the rule's code still has the fingerprint its artefact key was
-computed with (an edit during a run fails the job instead of mislabelling its artefact).
+(``output.provenance``) from the job's params, inputs, outputs and wall time, and makes the
+outputs readable as the umask allows. Before and after the work it checks that the rule's
+code still has the fingerprint its artefact key was computed with (an edit during a run fails
+the job instead of mislabelling its artefact).
 
 What this file does cannot change an artefact's content, so it is not part of the code
 fingerprints that key the artefacts (the adapter script of each rule is).
@@ -63,4 +64,15 @@ def stage(smk: Any) -> Iterator[Any]:
         wall_seconds=time.perf_counter() - t0,
         threads=threads,
     )
+    _readable([*outputs, smk.output.provenance])
     logging.info("done in %.1f s", time.perf_counter() - t0)
+
+
+def _readable(paths: list[str]) -> None:
+    """Give the outputs the mode a plain ``open`` would (0666 less the umask): they are
+    written to a temporary file first (swarmcore.io.atomic_write), which is private (0600),
+    and the published copies take their mode from them."""
+    umask = os.umask(0)
+    os.umask(umask)
+    for path in paths:
+        os.chmod(path, 0o666 & ~umask)
