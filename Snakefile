@@ -150,7 +150,8 @@ rule fig15:
 
 
 rule obstacle_count:
-    """Beyond the paper, not in `all`: mI against the number of obstacles (0-10000 at 50 robots)."""
+    """Beyond the paper, not in `all`: mI against the number of obstacles (sweeps.obstacle_count),
+    each cell against the same episodes without."""
     input:
         target_files("obstacle_count"),
     localrule: True

@@ -594,7 +594,8 @@ def markdown_table(
 
     ``spec['kind']``: ``sweep`` (Tables 4-6: one row per setting, a column per strategy, mI
     then dI), ``networks`` (Table 3) or ``effect`` (an :func:`obstacle_effect_table`: the
-    change in % with its interval per setting and strategy, and their mean). With
+    change in % with its interval per setting and strategy, and with ``spec['pooled']`` (the
+    default) their :func:`pooled_effect`). With
     ``wilcoxon`` (a :func:`wilcoxon_table`), an RNS or RNSE entry is followed by ``= X`` for
     each strategy X from which it does not differ significantly (two-sided rank-sum test,
     p >= 0.05), the way the paper's text reports them.
@@ -1361,7 +1362,8 @@ def plan(
         "table4": "Table 4: population 25-200 (10 targets)",
         "table5": "Table 5: number of targets (50 robots)",
         "table6": "Table 6: collection times (50 robots, 10 targets)",
-        "fig9_effect": "Beyond the paper: what 100 obstacles change (Fig. 9 against Table 4)",
+        "fig9_effect": f"Beyond the paper: what {int(config['obstacles'])} obstacles change "
+        "(Fig. 9 against Table 4)",
         "obstacle_count_effect": "Beyond the paper: what the number of obstacles changes "
         "(50 robots, 10 targets)",
     }
