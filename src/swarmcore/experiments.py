@@ -380,9 +380,7 @@ def slope_table(
 
 def _free_of_obstacles(cell: Mapping[str, Any]) -> str:
     """A cell's parameters with no obstacles, as a key that finds its obstacle-free twin."""
-    import json
-
-    return json.dumps({**cell, "world": {**cell["world"], "obstacles": 0}}, sort_keys=True)
+    return store.canonical_json({**cell, "world": {**cell["world"], "obstacles": 0}})
 
 
 def obstacle_effect_table(
@@ -419,6 +417,7 @@ def obstacle_effect_table(
         if int(c["world"]["obstacles"]) == 0
     }
     rows = []
+    read: dict[str | os.PathLike, pd.DataFrame] = {}
     for cell, path in zip(spec["cells"], cells, strict=True):
         w = cell["world"]
         if int(w["obstacles"]) == 0:
@@ -429,7 +428,9 @@ def obstacle_effect_table(
                 f"{cell['strategy']} with {w['obstacles']} obstacles ({path}): no cell of the "
                 "same strategy, world, episodes and seed without obstacles among the inputs"
             )
-        a = pd.read_csv(twin).sort_values(["map", "run"], kind="stable")
+        if twin not in read:  # one twin may serve several counts of obstacles
+            read[twin] = pd.read_csv(twin).sort_values(["map", "run"], kind="stable")
+        a = read[twin]
         b = pd.read_csv(path).sort_values(["map", "run"], kind="stable")
         if not np.array_equal(a[["map", "run"]].to_numpy(), b[["map", "run"]].to_numpy()):
             raise ValueError(f"{path} and {twin} do not hold the same (map, run) episodes")

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-from .experiments import LABELS, PAPER_ORDER  # noqa: E402
+from .experiments import LABELS, PAPER_ORDER, _order  # noqa: E402
 from .io import atomic_write  # noqa: E402
 
 #: seaborn's "colorblind" palette (written out: importing seaborn costs each job ~2 s of scipy).
@@ -147,8 +147,7 @@ def sweep_figure(
     ref = pd.read_csv(reference) if reference is not None else None
     plt.rcParams.update(STYLE)
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    strategies = [s for s in PAPER_ORDER if s in set(df["strategy"])]
-    strategies += sorted(set(df["strategy"]) - set(strategies))
+    strategies = _order(df["strategy"].unique())
     drew_paper = False
     for s in strategies:
         st = _style(s)
@@ -222,8 +221,7 @@ def effect_figure(
     df = pd.read_csv(effect)
     plt.rcParams.update(STYLE)
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    strategies = [s for s in PAPER_ORDER if s in set(df["strategy"])]
-    strategies += sorted(set(df["strategy"]) - set(strategies))
+    strategies = _order(df["strategy"].unique())
     values = sorted(df["value"].unique())
     for i, s in enumerate(strategies):
         st = _style(s)
@@ -273,8 +271,7 @@ def slope_figure(
     df = pd.read_csv(slopes)
     plt.rcParams.update(STYLE)
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
-    strategies = [s for s in PAPER_ORDER if s in set(df["strategy"])]
-    strategies += sorted(set(df["strategy"]) - set(strategies))
+    strategies = _order(df["strategy"].unique())
     width = 0.38
     for i, s in enumerate(strategies):
         st = _style(s)
