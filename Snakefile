@@ -30,7 +30,7 @@ include: "workflow/rules/publish.smk"
 
 rule all:
     """Every paper artefact whose stage exists (the others say why they cannot run yet); not the
-    targets beyond the paper (obstacle_count), which are built when named."""
+    targets beyond the paper (obstacle_count, obstacle_push), built when named."""
     default_target: True
     input:
         target_files("all"),
@@ -154,6 +154,14 @@ rule obstacle_count:
     each cell against the same episodes without."""
     input:
         target_files("obstacle_count"),
+    localrule: True
+
+
+rule obstacle_push:
+    """Beyond the paper, not in `all`: what Fig. 9's obstacles change with other
+    sizes of the avoidance push (sweeps.obstacle_push), against the same episodes."""
+    input:
+        target_files("obstacle_push"),
     localrule: True
 
 

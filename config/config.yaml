@@ -43,6 +43,10 @@ sweeps:
   # Beyond the paper, target obstacle_count (not in `all`): 50 robots, 10 targets, with this
   # many obstacles, each cell against the same episodes without obstacles.
   obstacle_count: [0, 100, 300, 1000, 3000, 10000]
+  # Beyond the paper, target obstacle_push (not in `all`): Fig. 9's world at 50 robots with
+  # these sizes of the avoidance push (ours is 1.5, swarmcore.world.World), against the same
+  # episodes without obstacles.
+  obstacle_push: [0.5, 1.5, 3, 5, 10]
 
 # --- Stage 1 (paper §4.2): the behaviour data set, the trainings, Table 3, RNS ---
 dataset:

@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 from swarmcore import experiments, stats, store
+from swarmcore.world import World
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -359,14 +360,20 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     p = experiments.plan(cfg, repo=REPO)
     # population 2 + obstacles 2 + targets 2 + collect 2, the (50, 10, 10) world thrice, per
     # strategy; beyond the paper, the obstacle counts but 0 and 100 (the (50, 10, 10) world
-    # without and with Fig. 9's obstacles); plus one Table-3 evaluation per network
+    # without and with Fig. 9's obstacles) and the pushes but the default (Fig. 9's cell); plus
+    # one Table-3 evaluation per network
     networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
     counts = set(cfg["sweeps"]["obstacle_count"]) - {0, cfg["obstacles"]}
-    assert len(p.store.keys("cell")) == (6 + len(counts)) * len(cfg["strategies"]) + networks
+    pushes = set(cfg["sweeps"]["obstacle_push"]) - {World().obstacle_push}
+    assert len(pushes) == len(cfg["sweeps"]["obstacle_push"]) - 1
+    assert (
+        len(p.store.keys("cell"))
+        == (6 + len(counts) + len(pushes)) * len(cfg["strategies"]) + networks
+    )
     assert len(p.store.keys("train")) == networks
     paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
                     "fig9_effect"}  # fmt: skip
-    beyond = {"obstacle_count", "obstacle_count_effect"}
+    beyond = {"obstacle_count", "obstacle_count_effect", "obstacle_push", "obstacle_push_effect"}
     tables = paper_tables | beyond
     assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
     with_rnse = experiments.plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
@@ -380,21 +387,49 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     assert {"results/tables/fig9_effect.csv", "results/tables/fig9_effect.md"} <= set(
         p.files("fig9")
     )
-    # the target beyond the paper is built when named, not by `all`
-    extra = p.files("obstacle_count")
-    assert "results/figures/obstacle_count.png" in extra
-    assert "results/tables/obstacle_count_effect.md" in extra
-    assert not set(extra) & set(p.files("all"))
+    # the targets beyond the paper are built when named, not by `all`
+    for target in ("obstacle_count", "obstacle_push"):
+        extra = p.files(target)
+        assert f"results/figures/{target}.png" in extra
+        assert f"results/tables/{target}_effect.md" in extra
+        assert not set(extra) & set(p.files("all"))
     # the report reads every published table and figure of `all`
     report = p.report.inputs
     assert {o.artefact.key for o in report["tables"]} == {
         a.key for n, a in p.tables.items() if n not in beyond
     }
     assert {o.artefact.key for o in report["figures"]} == {
-        a.key for n, a in p.figures.items() if n != "obstacle_count"
+        a.key for n, a in p.figures.items() if n not in ("obstacle_count", "obstacle_push")
     }
     again = experiments.plan(load_config("smoke.yaml"), repo=REPO)
     assert [a.key for a in again.store] == [a.key for a in p.store]
+
+
+def test_push_sweep_shares_fig9s_cell_and_pairs_with_table4s():
+    cfg = load_config("smoke.yaml")
+    p = experiments.plan(cfg, repo=REPO)
+    default = World().obstacle_push
+    push = p.tables["obstacle_push"].inputs["cells"]
+    fig9 = {c.key for c in p.tables["fig9"].inputs["cells"]}
+    table4 = {c.key for c in p.tables["table4"].inputs["cells"]}
+    for c in push:
+        w = c.params["world"]
+        assert w["robots"] == cfg["defaults"]["robots"] and w["obstacles"] == cfg["obstacles"]
+        # the default push is written nowhere: that cell is Fig. 9's at 50 robots
+        assert ("obstacle_push" in w) == (c.key not in fig9)
+        assert experiments.setting_value(w, "obstacle_push") in cfg["sweeps"]["obstacle_push"]
+    assert sum(c.key in fig9 for c in push) == len(cfg["strategies"])
+    assert {type(experiments.setting_value(c.params["world"], "obstacle_push")) for c in push} == {
+        float
+    }
+    # each cell's twin without obstacles is Table 4's cell, not one with a push and no obstacles
+    paired = p.tables["obstacle_push_effect"].inputs["cells"]
+    free = [c for c in paired if c.params["world"]["obstacles"] == 0]
+    assert len(free) == len(cfg["strategies"]) and {c.key for c in free} <= table4
+    assert all("obstacle_push" not in c.params["world"] for c in free)
+    fig = p.figures["obstacle_push"].params
+    assert fig["mark"] == default and fig["mark_label"] == "our default"
+    assert p.figures["obstacle_count"].params["mark"] == cfg["obstacles"]
 
 
 def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
@@ -405,11 +440,12 @@ def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
     assert cfg["sweeps"]["population"] == list(range(25, 201, 25))
     assert cfg["sweeps"]["targets"] == cfg["sweeps"]["collect"] == [1, 5, 10, 15, 20, 30, 40, 50]
     # per strategy: 8 populations x 2 environments + 8 target counts + 8 collection times
-    # - 2 shared cells, + 4 obstacle counts beyond the paper (its 0 and 100 are shared); and
-    # one evaluation (strategy mlp) per trained network
+    # - 2 shared cells, + 4 obstacle counts beyond the paper (its 0 and 100 are shared) + 4
+    # pushes (the default 1.5 is Fig. 9's); and one evaluation (strategy mlp) per trained network
     sweep_cells = [c for c in cells if c["strategy"] != "mlp"]
     assert cfg["sweeps"]["obstacle_count"] == [0, 100, 300, 1000, 3000, 10000]
-    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2 + 4)
+    assert cfg["sweeps"]["obstacle_push"] == [0.5, 1.5, 3, 5, 10]
+    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2 + 4 + 4)
     assert {c["strategy"] for c in sweep_cells} == set(cfg["strategies"])
     networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
     assert len(cells) - len(sweep_cells) == networks >= 2 * 4  # DESIGN.md §6: at least 2 a type
@@ -440,6 +476,13 @@ def test_plan_changes_only_what_a_key_reaches():
         assert beyond.tables[name].key != base.tables[name].key
     assert beyond.report.key == base.report.key  # not in the report, nor in `all`
     assert beyond.tables["fig9_effect"].key == base.tables["fig9_effect"].key
+    pushes = copy.deepcopy(cfg)
+    pushes["sweeps"]["obstacle_push"] = [1.5, 2.5]
+    other = experiments.plan(pushes, repo=REPO)
+    for name in ("obstacle_push", "obstacle_push_effect"):
+        assert other.tables[name].key != base.tables[name].key
+    assert other.report.key == base.report.key
+    assert other.tables["obstacle_count_effect"].key == base.tables["obstacle_count_effect"].key
     workers = dict(cfg, workers=7)
     assert [a.key for a in experiments.plan(workers, repo=REPO).store] == [
         a.key for a in base.store
@@ -643,6 +686,38 @@ def test_obstacle_effect_pairs_each_episode_with_its_twin_without_obstacles(tmp_
     assert pooled["rel_low"] == pytest.approx(50 / 115 - half)
     md = experiments.markdown_table({"kind": "effect", "title": "T"}, out, tmp_path / "e.md")
     assert "| 50 | +0.87% [" in md and "| mean | +0.43% [" in md and "1 of 2" in md
+
+
+def test_obstacle_effect_of_other_pushes_pairs_with_the_one_cell_without(tmp_path):
+    maps, runs = [0, 0, 1, 1], [0, 1, 0, 1]
+    free = _episodes(tmp_path / "free.csv", maps, runs, [100, 110, 120, 130])
+    small = _episodes(tmp_path / "small.csv", maps, runs, [100, 110, 120, 130])
+    large = _episodes(tmp_path / "large.csv", maps, runs, [102, 110, 124, 130])
+    base = {"strategy": "pfsms", "seed": 0}
+    specs = [
+        {**base, "world": _world(50, 100)},  # the default push, left out of the world
+        {**base, "world": {**_world(50, 100), "obstacle_push": 10.0}},
+        {**base, "world": _world(50, 0)},
+    ]
+    spec = {"setting": "push", "world_key": "obstacle_push", "cells": specs}
+    df = experiments.obstacle_effect_table(spec, [small, large, free], tmp_path / "e.csv")
+    assert list(df["value"]) == [World().obstacle_push, 10.0]
+    assert list(df["diff"]) == [0.0, 1.5] and list(df["mI_free"]) == [115.0, 115.0]
+    md = experiments.markdown_table(
+        {"kind": "effect", "title": "T", "pooled": False}, tmp_path / "e.csv", tmp_path / "e.md"
+    )
+    assert "| 1.5 | +0.00% [" in md and "| 10.0 | +1.30% [" in md and "mean" not in md
+
+
+def test_setting_value_reads_worlds_default_for_a_field_left_out():
+    assert experiments.setting_value({"robots": 75}, "robots") == 75
+    assert type(experiments.setting_value({"robots": np.int64(75)}, "robots")) is int
+    assert experiments.setting_value({}, "obstacle_push") == World().obstacle_push
+    assert experiments.setting_value({"obstacle_push": 3}, "obstacle_push") == 3
+    assert experiments.without_obstacles({"obstacles": 100, "obstacle_push": 3.0, "robots": 5}) == {
+        "obstacles": 0,
+        "robots": 5,
+    }
 
 
 def test_obstacle_effect_refuses_cells_it_cannot_pair(tmp_path):

@@ -7,7 +7,7 @@
 * :func:`slope_table` computes the slopes of Figs. 12 and 15 from such a table.
 * :func:`obstacle_effect_table`, beyond the paper, measures what obstacles change, episode by
   episode: each cell with obstacles against the same cell without (Fig. 9 against Table 4,
-  and the optional sweep over the number of obstacles).
+  and the optional sweeps over the number of obstacles and the size of the avoidance push).
 * :func:`plan` turns a config into the DAG of hash-keyed artefacts (:mod:`swarmcore.store`)
   and the published names (``results/tables/table4.csv`` ...) that the Snakefile serves.
 
@@ -25,7 +25,7 @@ import fcntl
 import os
 import tempfile
 from collections.abc import Iterator, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -58,13 +58,14 @@ class Sweep:
     """One of the paper's experiments: a world key varied over a config list."""
 
     name: str
-    world_key: str  # robots | targets | collect
+    world_key: str  # a swarmcore.world.World field: robots | targets | collect | obstacles ...
     setting: str  # the name of the varied quantity in the tables
     config_list: str  # key under config["sweeps"]
     obstacles: bool  # run in the environment with obstacles (Fig. 8-9)
     paper: str | None  # file under config/paper_values with the paper's numbers
     xlabel: str
     beyond: bool = False  # not the paper's: an optional target, in neither `all` nor the report
+    value_type: type = int  # of the settings in the config list
 
 
 SWEEPS: dict[str, Sweep] = {
@@ -103,7 +104,41 @@ SWEEPS: dict[str, Sweep] = {
         "number of 1 x 1 obstacles (50 robots, 10 targets)",
         beyond=True,
     ),
+    # Beyond the paper: is Fig. 9's null effect an artefact of our push size (research §7
+    # gives 1-2; the paper says "small")? Fig. 9's world at 50 robots, the push varied.
+    "obstacle_push": Sweep(
+        "obstacle_push",
+        "obstacle_push",
+        "push",
+        "obstacle_push",
+        True,
+        None,
+        "size of the avoidance push (100 obstacles, 50 robots, 10 targets)",
+        beyond=True,
+        value_type=float,
+    ),
 }
+
+#: World fields that matter only where there are obstacles: a cell without obstacles leaves
+#: them out, so the twin of a cell with any push is the one obstacle-free cell.
+OBSTACLE_ONLY = ("obstacle_push",)
+
+
+def setting_value(world: Mapping[str, Any], key: str) -> int | float:
+    """A cell's value of the world field ``key``; a field its world leaves out has
+    :class:`swarmcore.world.World`'s default (the default push's cell is Fig. 9's)."""
+    from .world import World
+
+    if key in world:
+        v = world[key]
+    else:
+        v = next(f.default for f in fields(World) if f.name == key)
+    return int(v) if isinstance(v, (int, np.integer)) else float(v)
+
+
+def without_obstacles(world: Mapping[str, Any]) -> dict[str, Any]:
+    """``world`` with no obstacles, and without the fields that only obstacles use."""
+    return {**{k: v for k, v in world.items() if k not in OBSTACLE_ONLY}, "obstacles": 0}
 
 
 @dataclass
@@ -283,7 +318,7 @@ def assemble_table(
             {
                 "strategy": cell["strategy"],
                 "setting": spec["setting"],
-                "value": int(w[spec["world_key"]]),
+                "value": setting_value(w, spec["world_key"]),
                 "robots": w["robots"],
                 "targets": w["targets"],
                 "collect": w["collect"],
@@ -380,7 +415,7 @@ def slope_table(
 
 def _free_of_obstacles(cell: Mapping[str, Any]) -> str:
     """A cell's parameters with no obstacles, as a key that finds its obstacle-free twin."""
-    return store.canonical_json({**cell, "world": {**cell["world"], "obstacles": 0}})
+    return store.canonical_json({**cell, "world": without_obstacles(cell["world"])})
 
 
 def obstacle_effect_table(
@@ -443,7 +478,7 @@ def obstacle_effect_table(
         rows.append(
             {
                 "strategy": cell["strategy"], "setting": spec["setting"],
-                "value": int(w[spec["world_key"]]), "robots": w["robots"],
+                "value": setting_value(w, spec["world_key"]), "robots": w["robots"],
                 "targets": w["targets"], "collect": w["collect"], "obstacles": w["obstacles"],
                 "episodes": d.n, "maps": d.groups, "mI_free": base,
                 "mI": float(b["iterations"].mean()),
@@ -510,7 +545,7 @@ def wilcoxon_table(
         raise ValueError(f"{len(spec['cells'])} cell specs but {len(cells)} cell files")
     samples: dict[tuple[str, int], np.ndarray] = {}
     for cell, path in zip(spec["cells"], cells, strict=True):
-        value = int(cell["world"][spec["world_key"]])
+        value = setting_value(cell["world"], spec["world_key"])
         samples[(cell["strategy"], value)] = pd.read_csv(path)["iterations"].to_numpy(float)
     strategies = _order(sorted({s for s, _ in samples}))
     values = sorted({v for _, v in samples})
@@ -706,9 +741,10 @@ TARGETS: dict[str, tuple[list[str], list[str]]] = {
     "fig15": (["fig15"], ["fig15"]),
     "report": ([], []),  # results/report/index.html, added by plan()
     "obstacle_count": (["obstacle_count", "obstacle_count_effect"], ["obstacle_count"]),
+    "obstacle_push": (["obstacle_push", "obstacle_push_effect"], ["obstacle_push"]),
 }
 #: Targets beyond the paper: built when named, not by `all`, and not in the report.
-BEYOND_TARGETS = ("obstacle_count",)
+BEYOND_TARGETS = ("obstacle_count", "obstacle_push")
 
 #: Published tables: name -> (sweep, kind).
 TABLES = {
@@ -717,6 +753,7 @@ TABLES = {
     "table6": ("collect", "sweep"),
     "fig9": ("obstacles", "sweep"),
     "obstacle_count": ("obstacle_count", "sweep"),
+    "obstacle_push": ("obstacle_push", "sweep"),
     "fig12": ("targets", "slopes"),
     "fig15": ("collect", "slopes"),
 }
@@ -741,12 +778,18 @@ WORLD_FIGURES = {"fig2": False, "fig8": True}  # name -> with obstacles
 EFFECT_TABLES = {
     "fig9_effect": "obstacles",  # Fig. 9 against Table 4
     "obstacle_count_effect": "obstacle_count",
+    "obstacle_push_effect": "obstacle_push",
 }
 #: ... and their figures: name -> (effect table, title, x axis scale).
 EFFECT_FIGURES = {
     "obstacle_count": (
         "obstacle_count_effect",
         "Beyond the paper: mI with obstacles against the same episodes without",
+        "log",
+    ),
+    "obstacle_push": (
+        "obstacle_push_effect",
+        "Beyond the paper: mI with 100 obstacles against the same episodes without",
         "log",
     ),
 }
@@ -1204,12 +1247,13 @@ def plan(
 
     tables: dict[str, store.Artefact] = {}
     for sw in SWEEPS.values():
-        values = [int(v) for v in config["sweeps"][sw.config_list]]
+        values = [sw.value_type(v) for v in config["sweeps"][sw.config_list]]
         cells = []
         for s in _order(list(strategies)):
             for v in values:
                 world = world_of(obstacles=int(config["obstacles"]) if sw.obstacles else 0)
-                world[sw.world_key] = v
+                if sw.world_key in world or v != setting_value(world, sw.world_key):
+                    world[sw.world_key] = v
                 cells.append(cell(s, world))
         params = {
             "sweep": sw.name,
@@ -1266,7 +1310,7 @@ def plan(
         paired = []
         for c in tables[sweep].inputs["cells"]:
             if c.params["world"]["obstacles"]:
-                twin = cell(c.params["strategy"], {**c.params["world"], "obstacles": 0})
+                twin = cell(c.params["strategy"], without_obstacles(c.params["world"]))
                 paired += [c, twin]
         paired = list({c.key: c for c in paired}.values())
         p.tables[name] = st.add(
@@ -1307,8 +1351,12 @@ def plan(
         )
     for name, (effect, title, xscale) in EFFECT_FIGURES.items():
         sw = SWEEPS[EFFECT_TABLES[effect]]
+        if sw.world_key == "obstacles":
+            mark, mark_label = int(config["obstacles"]), "Fig. 9"
+        else:
+            mark, mark_label = setting_value({}, sw.world_key), "our default"
         params = {"title": title, "xlabel": sw.xlabel, "xscale": xscale, "figure": name,
-                  "mark": int(config["obstacles"]), "mark_label": "Fig. 9"}  # fmt: skip
+                  "mark": mark, "mark_label": mark_label}  # fmt: skip
         p.figures[name] = st.add(
             store.Artefact(
                 "effect_figure",
@@ -1367,6 +1415,8 @@ def plan(
         "(Fig. 9 against Table 4)",
         "obstacle_count_effect": "Beyond the paper: what the number of obstacles changes "
         "(50 robots, 10 targets)",
+        "obstacle_push_effect": f"Beyond the paper: what {int(config['obstacles'])} obstacles "
+        "change with other sizes of the avoidance push (50 robots, 10 targets)",
     }
     for name, title in titles.items():
         inputs = {"table": p.tables[name]}
@@ -1376,7 +1426,7 @@ def plan(
         kind = "networks" if name == "table3" else "effect" if name in EFFECT_TABLES else "sweep"
         spec = {"kind": kind, "title": title, "table": name}
         if kind == "effect":
-            spec["pooled"] = SWEEPS[EFFECT_TABLES[name]].world_key != "obstacles"
+            spec["pooled"] = SWEEPS[EFFECT_TABLES[name]].world_key == "robots"
         p.markdown[name] = st.add(
             store.Artefact(
                 "markdown",

@@ -250,7 +250,7 @@ def effect_figure(
         ax.set_xscale("log")
         ax.minorticks_off()
     ax.set_xticks(values)
-    ax.set_xticklabels([str(v) for v in values])
+    ax.set_xticklabels([f"{v:g}" for v in values])
     ax.set_xlabel(xlabel)
     ax.set_ylabel("change in mI (% of the obstacle-free mI)")
     ax.set_title(title, fontsize=9)

@@ -135,11 +135,11 @@ properties:
 
   sweeps:
     description: >
-      The settings of each of the paper's sweeps (§5.2-5.4), and of the sweep beyond it
-      (obstacle_count).
+      The settings of each of the paper's sweeps (§5.2-5.4), and of the sweeps beyond it
+      (obstacle_count, obstacle_push).
     type: object
     additionalProperties: false
-    required: [population, targets, collect, obstacle_count]
+    required: [population, targets, collect, obstacle_count, obstacle_push]
     properties:
       population:
         description: >
@@ -166,6 +166,14 @@ properties:
           without obstacles. Each 0 to 100000.
         allOf: [{$ref: "#/$defs/settings"}]
         items: {type: integer, minimum: 0, maximum: 100000}
+      obstacle_push:
+        description: >
+          Beyond the paper (target obstacle_push, not in `all`): sizes of the perpendicular
+          avoidance push (swarmcore.world.World.obstacle_push, 1.5 by default) at Fig. 9's
+          obstacles and 50 robots, each cell against the same episodes without obstacles.
+          Each above 0 and at most 100.
+        allOf: [{$ref: "#/$defs/settings"}]
+        items: {type: number, exclusiveMinimum: 0, maximum: 100}
 
   dataset:
     description: >
