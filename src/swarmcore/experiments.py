@@ -113,7 +113,7 @@ SWEEPS: dict[str, Sweep] = {
         "obstacle_push",
         True,
         None,
-        "size of the avoidance push (100 obstacles, 50 robots, 10 targets)",
+        "size of the avoidance push (Fig. 9's obstacles, 50 robots, 10 targets)",
         beyond=True,
         value_type=float,
     ),
@@ -789,7 +789,7 @@ EFFECT_FIGURES = {
     ),
     "obstacle_push": (
         "obstacle_push_effect",
-        "Beyond the paper: mI with 100 obstacles against the same episodes without",
+        "Beyond the paper: mI with Fig. 9's obstacles against the same episodes without",
         "log",
     ),
 }
