@@ -543,7 +543,7 @@ def wilcoxon_table(
 
     if len(spec["cells"]) != len(cells):
         raise ValueError(f"{len(spec['cells'])} cell specs but {len(cells)} cell files")
-    samples: dict[tuple[str, int], np.ndarray] = {}
+    samples: dict[tuple[str, int | float], np.ndarray] = {}
     for cell, path in zip(spec["cells"], cells, strict=True):
         value = setting_value(cell["world"], spec["world_key"])
         samples[(cell["strategy"], value)] = pd.read_csv(path)["iterations"].to_numpy(float)
