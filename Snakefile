@@ -30,7 +30,7 @@ include: "workflow/rules/publish.smk"
 
 rule all:
     """Every paper artefact whose stage exists (the others say why they cannot run yet); not the
-    targets beyond the paper (obstacle_count, obstacle_push), built when named."""
+    targets beyond the paper (experiments.BEYOND_TARGETS), built when named."""
     default_target: True
     input:
         target_files("all"),
@@ -162,6 +162,14 @@ rule obstacle_push:
     sizes of the avoidance push (sweeps.obstacle_push), against the same episodes."""
     input:
         target_files("obstacle_push"),
+    localrule: True
+
+
+rule obstacle_lookahead:
+    """Beyond the paper, not in `all`: what Fig. 9's obstacles change when the avoidance
+    rule looks further ahead (sweeps.obstacle_lookahead), against the same episodes."""
+    input:
+        target_files("obstacle_lookahead"),
     localrule: True
 
 

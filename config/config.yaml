@@ -47,6 +47,9 @@ sweeps:
   # these sizes of the avoidance push (ours is 1.5, swarmcore.world.World), against the same
   # episodes without obstacles.
   obstacle_push: [0.5, 1.5, 3, 5, 10]
+  # Beyond the paper, target obstacle_lookahead (not in `all`): the same, with the avoidance
+  # rule testing this many steps ahead (ours is 1, the step itself; 4 is the sensing radius).
+  obstacle_lookahead: [1, 2, 4]
 
 # --- Stage 1 (paper §4.2): the behaviour data set, the trainings, Table 3, RNS ---
 dataset:

@@ -770,8 +770,9 @@ def test_logged_states_of_all_baselines_are_valid():
 
 
 @pytest.mark.parametrize("name", BASELINES)
-def test_no_robot_ever_inside_an_obstacle(name):
-    world = World(robots=50, obstacles=100, max_iters=600)
+@pytest.mark.parametrize("look", [1.0, 4.0])
+def test_no_robot_ever_inside_an_obstacle(name, look):
+    world = World(robots=50, obstacles=100, max_iters=600, obstacle_lookahead=look)
     eps = Episodes.grid(3, 2, 2)
     cells = {int(m): make_map(world, 3, int(m)).obstacles for m in np.unique(eps.maps)}
     maps = eps.maps.copy()

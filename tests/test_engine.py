@@ -30,7 +30,7 @@ def _act(s, seen, heading, next_state, speed, work, alive, collect, active=None)
         np.zeros_like(s["x"]), np.array([seen], np.int64), np.array([heading], float),
         np.array([next_state], np.int8), np.array([speed], float), work, alive, active, obst,
         np.zeros((1, 0), np.int64), 0,
-        float(collect), 1000.0, 1.5,
+        float(collect), 1000.0, 1.5, 1.0,
     )  # fmt: skip
     return active
 
@@ -184,21 +184,42 @@ def test_unknown_strategy_parameter_is_refused():
         make("pfsms", p_inni=0.5)
 
 
-def test_avoidance_pushes_a_step_around_an_obstacle_cell():
+def _step_towards(cell_x: float, look: float) -> dict:
+    """One robot at (500, 500.3) stepping 5 along +x, one obstacle cell at (cell_x, 500)."""
     s = _state(1, [500.0], [500.3])
-    obst = np.array([[[502.0, 500.0]]])
+    obst = np.array([[[cell_x, 500.0]]])
     act(
         s["x"], s["y"], s["vx"], s["vy"], s["state"], s["tstate"],
         s["hist_x"], s["hist_y"], s["hist_f"], s["hist_n"], s["hist_head"],
         np.zeros((1, 1)), np.full((1, 1), -1, np.int64), np.zeros((1, 1)),
         np.full((1, 1), -1, np.int8), np.full((1, 1), 5.0), np.zeros((1, 1)),
         np.ones((1, 1), np.bool_), np.ones(1, np.bool_), obst, np.zeros((1, 1), np.int64), 1,
-        10.0, 1000.0, 1.5,
+        10.0, 1000.0, 1.5, look,
     )  # fmt: skip
+    return s
+
+
+def test_avoidance_pushes_a_step_around_an_obstacle_cell():
+    s = _step_towards(502.0, 1.0)
     x, y = s["x"][0, 0], s["y"][0, 0]
     assert np.isclose(np.hypot(x - 500.0, y - 500.3), 5.0)
     assert y < 500.0 - 0.5 or y > 501.0 + 0.5 or x < 502.0 - 0.5  # cleared the cell (grown by 0.5)
     assert s["vy"][0, 0] != 0.0  # deflected sideways
+
+
+def test_avoidance_looks_as_many_steps_ahead_as_it_is_told():
+    # The cell's near side, grown by half a robot, is at 509.5: the step (to 505) does not
+    # reach it, two steps (to 510) do.
+    ahead = _step_towards(510.0, 1.0)
+    assert ahead["x"][0, 0] == 505.0 and ahead["y"][0, 0] == 500.3 and ahead["vy"][0, 0] == 0.0
+    seen = _step_towards(510.0, 2.0)
+    # pushed once, by 1.5 perpendicular to the step, away from the cell's centre (y 500.5),
+    # then re-normalised to the step's length 5: and that pushed line of 10 clears the cell
+    n = np.hypot(5.0, 1.5)
+    assert seen["x"][0, 0] == pytest.approx(500.0 + 5.0 * 5.0 / n)
+    assert seen["y"][0, 0] == pytest.approx(500.3 - 1.5 * 5.0 / n)
+    with pytest.raises(ValueError, match="obstacle_lookahead=0.5 is out of range"):
+        World(obstacle_lookahead=0.5)
 
 
 def _cells_met_in_map_order(x0, y0, dx, dy, cells, reach):

@@ -365,15 +365,17 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
     counts = set(cfg["sweeps"]["obstacle_count"]) - {0, cfg["obstacles"]}
     pushes = set(cfg["sweeps"]["obstacle_push"]) - {World().obstacle_push}
-    assert len(pushes) == len(cfg["sweeps"]["obstacle_push"]) - 1
+    looks = set(cfg["sweeps"]["obstacle_lookahead"]) - {World().obstacle_lookahead}
+    assert len(pushes) == len(cfg["sweeps"]["obstacle_push"]) - 1 and len(looks) == 2
     assert (
         len(p.store.keys("cell"))
-        == (6 + len(counts) + len(pushes)) * len(cfg["strategies"]) + networks
+        == (6 + len(counts) + len(pushes) + len(looks)) * len(cfg["strategies"]) + networks
     )
     assert len(p.store.keys("train")) == networks
     paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
                     "fig9_effect"}  # fmt: skip
-    beyond = {"obstacle_count", "obstacle_count_effect", "obstacle_push", "obstacle_push_effect"}
+    beyond = {t for n in experiments.BEYOND_TARGETS for t in (n, f"{n}_effect")}
+    assert "obstacle_push_effect" in beyond and "obstacle_lookahead" in beyond
     tables = paper_tables | beyond
     assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
     with_rnse = experiments.plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
@@ -388,7 +390,7 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
         p.files("fig9")
     )
     # the targets beyond the paper are built when named, not by `all`
-    for target in ("obstacle_count", "obstacle_push"):
+    for target in experiments.BEYOND_TARGETS:
         extra = p.files(target)
         assert f"results/figures/{target}.png" in extra
         assert f"results/tables/{target}_effect.md" in extra
@@ -399,35 +401,36 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
         a.key for n, a in p.tables.items() if n not in beyond
     }
     assert {o.artefact.key for o in report["figures"]} == {
-        a.key for n, a in p.figures.items() if n not in ("obstacle_count", "obstacle_push")
+        a.key for n, a in p.figures.items() if n not in experiments.BEYOND_TARGETS
     }
     again = experiments.plan(load_config("smoke.yaml"), repo=REPO)
     assert [a.key for a in again.store] == [a.key for a in p.store]
 
 
-def test_push_sweep_shares_fig9s_cell_and_pairs_with_table4s():
+@pytest.mark.parametrize("sweep", ["obstacle_push", "obstacle_lookahead"])
+def test_rule_sweeps_share_fig9s_cell_and_pair_with_table4s(sweep):
     cfg = load_config("smoke.yaml")
     p = experiments.plan(cfg, repo=REPO)
-    default = World().obstacle_push
-    push = p.tables["obstacle_push"].inputs["cells"]
+    default = getattr(World(), sweep)
+    cells = p.tables[sweep].inputs["cells"]
     fig9 = {c.key for c in p.tables["fig9"].inputs["cells"]}
     table4 = {c.key for c in p.tables["table4"].inputs["cells"]}
-    for c in push:
+    for c in cells:
         w = c.params["world"]
         assert w["robots"] == cfg["defaults"]["robots"] and w["obstacles"] == cfg["obstacles"]
-        # the default push is written nowhere: that cell is Fig. 9's at 50 robots
-        assert ("obstacle_push" in w) == (c.key not in fig9)
-        assert experiments.setting_value(w, "obstacle_push") in cfg["sweeps"]["obstacle_push"]
-    assert sum(c.key in fig9 for c in push) == len(cfg["strategies"])
-    assert {type(experiments.setting_value(c.params["world"], "obstacle_push")) for c in push} == {
-        float
-    }
-    # each cell's twin without obstacles is Table 4's cell, not one with a push and no obstacles
-    paired = p.tables["obstacle_push_effect"].inputs["cells"]
+        # the default is written nowhere: that cell is Fig. 9's at 50 robots
+        assert (sweep in w) == (c.key not in fig9)
+        assert set(w) - {sweep} == set(p.store.get("cell", next(iter(fig9))).params["world"])
+        assert experiments.setting_value(w, sweep) in cfg["sweeps"][sweep]
+    assert sum(c.key in fig9 for c in cells) == len(cfg["strategies"])
+    assert {type(experiments.setting_value(c.params["world"], sweep)) for c in cells} == {float}
+    # each cell's twin without obstacles is Table 4's cell, not one with the field and no
+    # obstacles
+    paired = p.tables[f"{sweep}_effect"].inputs["cells"]
     free = [c for c in paired if c.params["world"]["obstacles"] == 0]
     assert len(free) == len(cfg["strategies"]) and {c.key for c in free} <= table4
-    assert all("obstacle_push" not in c.params["world"] for c in free)
-    fig = p.figures["obstacle_push"].params
+    assert all(sweep not in c.params["world"] for c in free)
+    fig = p.figures[sweep].params
     assert fig["mark"] == default and fig["mark_label"] == "our default"
     assert p.figures["obstacle_count"].params["mark"] == cfg["obstacles"]
 
@@ -441,11 +444,13 @@ def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
     assert cfg["sweeps"]["targets"] == cfg["sweeps"]["collect"] == [1, 5, 10, 15, 20, 30, 40, 50]
     # per strategy: 8 populations x 2 environments + 8 target counts + 8 collection times
     # - 2 shared cells, + 4 obstacle counts beyond the paper (its 0 and 100 are shared) + 4
-    # pushes (the default 1.5 is Fig. 9's); and one evaluation (strategy mlp) per trained network
+    # pushes (the default 1.5 is Fig. 9's) + 2 look-aheads (the default 1 is Fig. 9's); and one
+    # evaluation (strategy mlp) per trained network
     sweep_cells = [c for c in cells if c["strategy"] != "mlp"]
     assert cfg["sweeps"]["obstacle_count"] == [0, 100, 300, 1000, 3000, 10000]
     assert cfg["sweeps"]["obstacle_push"] == [0.5, 1.5, 3, 5, 10]
-    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2 + 4 + 4)
+    assert cfg["sweeps"]["obstacle_lookahead"] == [1, 2, 4]
+    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2 + 4 + 4 + 2)
     assert {c["strategy"] for c in sweep_cells} == set(cfg["strategies"])
     networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
     assert len(cells) - len(sweep_cells) == networks >= 2 * 4  # DESIGN.md §6: at least 2 a type
@@ -706,7 +711,7 @@ def test_obstacle_effect_of_other_pushes_pairs_with_the_one_cell_without(tmp_pat
     md = experiments.markdown_table(
         {"kind": "effect", "title": "T", "pooled": False}, tmp_path / "e.csv", tmp_path / "e.md"
     )
-    assert "| 1.5 | +0.00% [" in md and "| 10.0 | +1.30% [" in md and "mean" not in md
+    assert "| 1.5 | +0.00% [" in md and "| 10 | +1.30% [" in md and "mean" not in md
 
 
 def test_setting_value_reads_worlds_default_for_a_field_left_out():
@@ -714,10 +719,8 @@ def test_setting_value_reads_worlds_default_for_a_field_left_out():
     assert type(experiments.setting_value({"robots": np.int64(75)}, "robots")) is int
     assert experiments.setting_value({}, "obstacle_push") == World().obstacle_push
     assert experiments.setting_value({"obstacle_push": 3}, "obstacle_push") == 3
-    assert experiments.without_obstacles({"obstacles": 100, "obstacle_push": 3.0, "robots": 5}) == {
-        "obstacles": 0,
-        "robots": 5,
-    }
+    world = {"obstacles": 100, "obstacle_push": 3.0, "obstacle_lookahead": 2.0, "robots": 5}
+    assert experiments.without_obstacles(world) == {"obstacles": 0, "robots": 5}
 
 
 def test_obstacle_effect_refuses_cells_it_cannot_pair(tmp_path):

@@ -346,37 +346,40 @@ def test_the_obstacle_count_target_beyond_the_paper_builds_alone(built, tmp_path
     assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}  # nor in the report
 
 
-def test_the_obstacle_push_target_beyond_the_paper_builds_alone(built, tmp_path):
+def test_the_obstacle_rule_targets_beyond_the_paper_build_alone(built, tmp_path):
     repo = built["repo"]
-    override = tmp_path / "pushes.yaml"
-    override.write_text("sweeps:\n  obstacle_push: [1.5, 4]\n")
+    override = tmp_path / "rule.yaml"
+    override.write_text("sweeps:\n  obstacle_push: [1.5, 4]\n  obstacle_lookahead: [1, 3]\n")
     configs = ["config/smoke.yaml", str(override)]
-    # the default push's cells and their twins are Fig. 9's and Table 4's, which `all` built;
-    # only the push of 4 is new, per strategy
-    counts = job_counts(smk(repo, "-n", "obstacle_push", configs=configs))
+    # the default push's and look-ahead's cells and their twins are Fig. 9's and Table 4's,
+    # which `all` built; only the push of 4 and the look-ahead of 3 are new, per strategy
+    targets = ("obstacle_push", "obstacle_lookahead")
+    counts = job_counts(smk(repo, "-n", *targets, configs=configs))
     assert counts == {
-        "cell": len(SMOKE["strategies"]),
-        "sweep_table": 1,
-        "obstacle_effect": 1,
-        "effect_figure": 1,
-        "markdown": 1,
-        "publish_table": 2,
-        "publish_markdown": 1,
-        "publish_figure": 1,
+        "cell": 2 * len(SMOKE["strategies"]),
+        "sweep_table": 2,
+        "obstacle_effect": 2,
+        "effect_figure": 2,
+        "markdown": 2,
+        "publish_table": 4,
+        "publish_markdown": 2,
+        "publish_figure": 2,
         "obstacle_push": 1,
+        "obstacle_lookahead": 1,
     }
-    r = smk(repo, "obstacle_push", configs=configs)
+    r = smk(repo, *targets, configs=configs)
     assert r.returncode == 0, output(r)[-3000:]
-    effect = pd.read_csv(repo / "results/tables/obstacle_push_effect.csv")
-    assert sorted(effect["value"].unique()) == [1.5, 4.0]
-    assert len(effect) == 2 * len(SMOKE["strategies"])
     fig9 = pd.read_csv(repo / "results/tables/fig9_effect.csv")
-    at50 = fig9[fig9["robots"] == 50].set_index("strategy")["diff"]
-    default = effect[effect["value"] == 1.5].set_index("strategy")["diff"]
-    assert default.to_dict() == at50.to_dict()  # the same cells, the same pairs
-    assert (repo / "results/figures/obstacle_push.png").is_file()
-    md = (repo / "results/tables/obstacle_push_effect.md").read_text()
-    assert "| 4.0 | " in md and "mean" not in md
+    at50 = fig9[fig9["robots"] == 50].set_index("strategy")["diff"].to_dict()
+    for target, default, other in (("obstacle_push", 1.5, 4.0), ("obstacle_lookahead", 1.0, 3.0)):
+        effect = pd.read_csv(repo / f"results/tables/{target}_effect.csv")
+        assert sorted(effect["value"].unique()) == [default, other]
+        assert len(effect) == 2 * len(SMOKE["strategies"])
+        rows = effect[effect["value"] == default].set_index("strategy")["diff"]
+        assert rows.to_dict() == at50  # the same cells, the same pairs
+        assert (repo / f"results/figures/{target}.png").is_file()
+        md = (repo / f"results/tables/{target}_effect.md").read_text()
+        assert f"| {other:g} | " in md and "mean" not in md
     assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}
 
 

@@ -101,20 +101,24 @@ def sort_obstacles(obst: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 @nb.njit(inline="always", cache=True)
-def _avoid(x0, y0, dx, dy, obst, oid, n_obst, push):
+def _avoid(x0, y0, dx, dy, obst, oid, n_obst, push, look):
     """Obstacle rule of the paper's ref. [11] (research/strategies.md §7).
 
     If the step would enter an obstacle, add a push of size ``push`` perpendicular to the
     step, on the side away from the obstacle's centre, and re-normalise; up to 3 tries, then
     a turn by +90 and -90 degrees; if still blocked the robot stays. A robot therefore never
     enters an obstacle.
+
+    "Would enter" tests the segment ``look`` steps long (``World.obstacle_lookahead``): 1,
+    the step itself, is our reading of the paper's "run into obstacles with current
+    velocity"; more is a robot that sees a cell coming (the sweep ``obstacle_lookahead``).
     """
     step = math.sqrt(dx * dx + dy * dy)
     if step == 0.0:
         return 0.0, 0.0
-    reach = step + 2.0
+    reach = look * step + 2.0
     for _ in range(3):
-        k = _first_hit(x0, y0, dx, dy, obst, oid, n_obst, reach)
+        k = _first_hit(x0, y0, look * dx, look * dy, obst, oid, n_obst, reach)
         if k < 0:
             return dx, dy
         nx = -dy / step
@@ -132,7 +136,7 @@ def _avoid(x0, y0, dx, dy, obst, oid, n_obst, push):
     for sgn in (1.0, -1.0):
         tx = -sgn * dy
         ty = sgn * dx
-        if _first_hit(x0, y0, tx, ty, obst, oid, n_obst, reach) < 0:
+        if _first_hit(x0, y0, look * tx, look * ty, obst, oid, n_obst, reach) < 0:
             return tx, ty
     return 0.0, 0.0
 
@@ -142,7 +146,7 @@ def act(
     x, y, vx, vy, state, tstate,
     hist_x, hist_y, hist_f, hist_n, hist_head,
     fit, seen, heading, next_state, speed,
-    work, alive, active, obst, oid, n_obst, collect, size, push,
+    work, alive, active, obst, oid, n_obst, collect, size, push, look,
 ):  # fmt: skip
     """Apply one iteration's decisions to every robot of every active episode (in place)."""
     n_ep, n_rob = x.shape
@@ -176,7 +180,7 @@ def act(
             dx = speed[e, i] * math.cos(h)
             dy = speed[e, i] * math.sin(h)
             if n_obst > 0:
-                dx, dy = _avoid(x[e, i], y[e, i], dx, dy, oe, ie, n_obst, push)
+                dx, dy = _avoid(x[e, i], y[e, i], dx, dy, oe, ie, n_obst, push, look)
             nx = x[e, i] + dx
             ny = y[e, i] + dy
             if nx < 0.0:

@@ -168,6 +168,7 @@ def run_batch(
             fit[:live], seen[:live], heading[:live], next_state[:live], speed[:live],
             a["work"], a["alive"], a["active"], a["obst"], a["oid"], world.obstacles,
             float(world.collect), world.size, world.obstacle_push,
+            float(world.obstacle_lookahead),
         )  # fmt: skip
         finished = was_active & ~a["active"]
         if finished.any():

@@ -7,7 +7,8 @@
 * :func:`slope_table` computes the slopes of Figs. 12 and 15 from such a table.
 * :func:`obstacle_effect_table`, beyond the paper, measures what obstacles change, episode by
   episode: each cell with obstacles against the same cell without (Fig. 9 against Table 4,
-  and the optional sweeps over the number of obstacles and the size of the avoidance push).
+  and the optional sweeps over the number of obstacles, the size of the avoidance push and
+  how far ahead the rule looks).
 * :func:`plan` turns a config into the DAG of hash-keyed artefacts (:mod:`swarmcore.store`)
   and the published names (``results/tables/table4.csv`` ...) that the Snakefile serves.
 
@@ -117,11 +118,24 @@ SWEEPS: dict[str, Sweep] = {
         beyond=True,
         value_type=float,
     ),
+    # ... or of our reading of "run into obstacles with current velocity" as the next step
+    # only? The rule tests a segment this many steps long (action._avoid).
+    "obstacle_lookahead": Sweep(
+        "obstacle_lookahead",
+        "obstacle_lookahead",
+        "lookahead",
+        "obstacle_lookahead",
+        True,
+        None,
+        "steps ahead the avoidance rule looks (Fig. 9's obstacles, 50 robots, 10 targets)",
+        beyond=True,
+        value_type=float,
+    ),
 }
 
 #: World fields that matter only where there are obstacles: a cell without obstacles leaves
 #: them out, so the twin of a cell with any push is the one obstacle-free cell.
-OBSTACLE_ONLY = ("obstacle_push",)
+OBSTACLE_ONLY = ("obstacle_push", "obstacle_lookahead")
 
 
 def setting_value(world: Mapping[str, Any], key: str) -> int | float:
@@ -599,7 +613,7 @@ def _effect_markdown(df: pd.DataFrame, title: str, *, pooled: bool) -> str:
 
     rows = [[df["setting"].iloc[0]] + [LABELS.get(s, s) for s in strategies]]
     for v in sorted(df["value"].unique()):
-        row = [str(v)]
+        row = [f"{v:g}"]
         for s in strategies:
             d = df[(df["strategy"] == s) & (df["value"] == v)]
             row.append("" if d.empty else pct(*d[["rel", "rel_low", "rel_high"]].iloc[0]))
@@ -742,9 +756,13 @@ TARGETS: dict[str, tuple[list[str], list[str]]] = {
     "report": ([], []),  # results/report/index.html, added by plan()
     "obstacle_count": (["obstacle_count", "obstacle_count_effect"], ["obstacle_count"]),
     "obstacle_push": (["obstacle_push", "obstacle_push_effect"], ["obstacle_push"]),
+    "obstacle_lookahead": (
+        ["obstacle_lookahead", "obstacle_lookahead_effect"],
+        ["obstacle_lookahead"],
+    ),
 }
 #: Targets beyond the paper: built when named, not by `all`, and not in the report.
-BEYOND_TARGETS = ("obstacle_count", "obstacle_push")
+BEYOND_TARGETS = ("obstacle_count", "obstacle_push", "obstacle_lookahead")
 
 #: Published tables: name -> (sweep, kind).
 TABLES = {
@@ -754,6 +772,7 @@ TABLES = {
     "fig9": ("obstacles", "sweep"),
     "obstacle_count": ("obstacle_count", "sweep"),
     "obstacle_push": ("obstacle_push", "sweep"),
+    "obstacle_lookahead": ("obstacle_lookahead", "sweep"),
     "fig12": ("targets", "slopes"),
     "fig15": ("collect", "slopes"),
 }
@@ -779,6 +798,7 @@ EFFECT_TABLES = {
     "fig9_effect": "obstacles",  # Fig. 9 against Table 4
     "obstacle_count_effect": "obstacle_count",
     "obstacle_push_effect": "obstacle_push",
+    "obstacle_lookahead_effect": "obstacle_lookahead",
 }
 #: ... and their figures: name -> (effect table, title, x axis scale).
 EFFECT_FIGURES = {
@@ -789,6 +809,11 @@ EFFECT_FIGURES = {
     ),
     "obstacle_push": (
         "obstacle_push_effect",
+        "Beyond the paper: mI with Fig. 9's obstacles against the same episodes without",
+        "log",
+    ),
+    "obstacle_lookahead": (
+        "obstacle_lookahead_effect",
         "Beyond the paper: mI with Fig. 9's obstacles against the same episodes without",
         "log",
     ),
@@ -1417,6 +1442,8 @@ def plan(
         "(50 robots, 10 targets)",
         "obstacle_push_effect": f"Beyond the paper: what {int(config['obstacles'])} obstacles "
         "change with other sizes of the avoidance push (50 robots, 10 targets)",
+        "obstacle_lookahead_effect": f"Beyond the paper: what {int(config['obstacles'])} "
+        "obstacles change when the avoidance rule looks further ahead (50 robots, 10 targets)",
     }
     for name, title in titles.items():
         inputs = {"table": p.tables[name]}

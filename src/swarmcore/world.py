@@ -46,6 +46,8 @@ class World:
     max_iters: int = 3000  # iteration cap; episodes that reach it are censored
     obstacles: int = 0  # 1 x 1 obstacle cells at random (Fig. 8-9)
     obstacle_push: float = 1.5  # size of the perpendicular avoidance push (ROBIO 2014 rule)
+    # steps ahead the avoidance rule tests for a cell: 1, the step itself (action._avoid)
+    obstacle_lookahead: float = 1.0
 
     def __post_init__(self) -> None:
         checks = {
@@ -63,6 +65,7 @@ class World:
             "max_iters": self.max_iters >= 1,
             "obstacles": self.obstacles >= 0,
             "obstacle_push": self.obstacle_push > 0,
+            "obstacle_lookahead": self.obstacle_lookahead >= 1,
         }
         for name, ok in checks.items():
             if not ok:
@@ -97,6 +100,7 @@ _RANGES = {
     "max_iters": "an integer >= 1",
     "obstacles": "an integer >= 0",
     "obstacle_push": "> 0",
+    "obstacle_lookahead": ">= 1 (1: the step itself)",
 }
 
 

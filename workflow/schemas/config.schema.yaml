@@ -136,10 +136,10 @@ properties:
   sweeps:
     description: >
       The settings of each of the paper's sweeps (§5.2-5.4), and of the sweeps beyond it
-      (obstacle_count, obstacle_push).
+      (obstacle_count, obstacle_push, obstacle_lookahead).
     type: object
     additionalProperties: false
-    required: [population, targets, collect, obstacle_count, obstacle_push]
+    required: [population, targets, collect, obstacle_count, obstacle_push, obstacle_lookahead]
     properties:
       population:
         description: >
@@ -174,6 +174,14 @@ properties:
           Each above 0 and at most 100.
         allOf: [{$ref: "#/$defs/settings"}]
         items: {type: number, exclusiveMinimum: 0, maximum: 100}
+      obstacle_lookahead:
+        description: >
+          Beyond the paper (target obstacle_lookahead, not in `all`): how many steps ahead the
+          avoidance rule tests for an obstacle (swarmcore.world.World.obstacle_lookahead, 1 by
+          default: the step itself), at Fig. 9's obstacles and 50 robots, each cell against
+          the same episodes without obstacles. Each 1 to 100.
+        allOf: [{$ref: "#/$defs/settings"}]
+        items: {type: number, minimum: 1, maximum: 100}
 
   dataset:
     description: >
