@@ -382,7 +382,7 @@ def test_the_wrapped_error_holds_the_heading_output_in_its_period(toy, tmp_path,
         with torch.no_grad():
             return net(torch.from_numpy(x.astype(np.float32)))[:, 0].numpy()
 
-    cfg = TrainConfig(net_type="SeLU_NoSAE", max_steps=400, eval_every=100, heading_error="wrapped")
+    cfg = TrainConfig(net_type="SeLU_NoSAE", max_steps=800, eval_every=100, heading_error="wrapped")
     held = train(toy, cfg, out=tmp_path / "held.pt")
     monkeypatch.setattr(nets, "_branch_penalty", lambda pred, period, bound: 0.0)
     free = train(toy, cfg, out=tmp_path / "free.pt")

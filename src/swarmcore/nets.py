@@ -123,6 +123,12 @@ from .world import ParameterError
 
 #: Fig. 4: input, four hidden layers, output.
 LAYERS = (30, 128, 256, 256, 128, 2)
+#: MKL's sgemm takes other code paths for the smallest batches, and their rows differ in the
+#: last bits from the same rows in a larger batch: a single row on the host of our earlier
+#: builds (its CPU not recorded), up to 3 on an AMD EPYC (AVX2) host (2026-12-14).
+#: :func:`_layers` pads chunks of fewer rows to this many, so that a row's result does not
+#: depend on its batch.
+MIN_ROWS = 16
 _ACTIVATION_CODE = {"relu": 0, "selu": 1}
 _TRAIN_LABEL = 30  # seed tree label (swarmcore.rng) of the training seeds
 _FORMAT = 1  # weights file format version
@@ -376,8 +382,7 @@ class Policy:
     ``chunk`` (default 2048: the fastest on our 2-core machines, performance.md §3.2) with
     pre-allocated buffers, ``addmm`` and in-place activations, denormals flushed to zero
     (:func:`flush_denormals`). The result of a row does not depend on the chunk it lands in
-    (checked in the tests): MKL's sgemm gives identical rows for every batch size except a
-    single row, which is therefore padded to two.
+    (checked in the tests): :func:`_layers` pads the smallest chunks (:data:`MIN_ROWS`).
     """
 
     def __init__(self, weights: Weights, chunk: int = 2048) -> None:
@@ -411,15 +416,11 @@ class Policy:
         """Raw outputs (R, 2) for raw (un-normalised) float32 features (R, 30)."""
         r = x.shape[0]
         out = torch.empty(r, self.width[-1])
-        bufs = self._buffers(min(self.chunk, max(r, 2)))
+        bufs = self._buffers(max(min(self.chunk, r), MIN_ROWS))
         with torch.inference_mode(), flush_denormals():
             for s in range(0, r, self.chunk):
-                h = x[s : s + self.chunk]
-                n = h.shape[0]
-                if n == 1:  # MKL takes another path for one row; keep rows batch-invariant
-                    h = torch.cat([h, h])
-                h = _layers(h, self.w, self.b, bufs, self.activation)
-                out[s : s + n] = h[:n]
+                h = _layers(x[s : s + self.chunk], self.w, self.b, bufs, self.activation)
+                out[s : s + h.shape[0]] = h
         return out
 
     def decide(self, features: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -562,14 +563,18 @@ def _mse(
 ) -> torch.Tensor:
     """Per-output MSE (2,) of ``net`` without dropout, in chunks of ``rows``; float64 sums.
 
-    An inference pass like :class:`Policy`'s (weights laid out (in, out), buffers reused,
-    activations in place), with the same output rows as ``net`` in eval mode: for the 300 k
-    validation rows of the default data set it took 0.60 s against 0.84 for the plain
-    module in chunks of 16 k (ReLU), 0.92 against 1.20 (SELU), on one thread (2026-12-14).
+    An inference pass like :class:`Policy`'s (buffers reused, activations in place), with the
+    same output rows as ``net`` in eval mode: for the 300 k validation rows of the default data
+    set it took 0.60 s against 0.84 for the plain module in chunks of 16 k (ReLU), 0.92
+    against 1.20 (SELU), on one thread (2026-12-14). The weights stay in the module's (out,
+    in) layout, read transposed as ``nn.Linear`` reads them: MKL on an AMD EPYC (AVX2) host
+    gives other last bits for an (in, out) copy (relative 1e-8 in the error; on the host of
+    our earlier builds it did not); the time is the same (0.70 s against 0.72, 100 k rows).
     """
-    ws = [lin.weight.detach().t().contiguous() for lin in net.layers]
+    ws = [lin.weight.detach().t() for lin in net.layers]
     bs = [lin.bias.detach() for lin in net.layers]
-    bufs = [torch.empty(min(rows, x.shape[0]), w.shape[1], device=x.device) for w in ws]
+    n = max(min(rows, x.shape[0]), MIN_ROWS)
+    bufs = [torch.empty(n, w.shape[1], device=x.device) for w in ws]
     total = torch.zeros(y.shape[1], dtype=torch.float64, device=y.device)
     with torch.inference_mode():
         for s in range(0, x.shape[0], rows):
@@ -587,7 +592,13 @@ def _layers(
     activation: str,
 ) -> torch.Tensor:
     """Rows ``h`` through the layers (weights (in, out)) into ``bufs``, activations in place
-    after every layer but the last (inference only); returns the last buffer's rows."""
+    after every layer but the last (inference only); returns the last buffer's rows.
+
+    Fewer than :data:`MIN_ROWS` rows are padded with zero rows (``bufs`` must hold that many),
+    so that a row's result does not depend on the batch it comes in."""
+    rows = h.shape[0]
+    if rows < MIN_ROWS:
+        h = torch.cat([h, h.new_zeros(MIN_ROWS - rows, h.shape[1])])
     last = len(ws) - 1
     for k, (w, b) in enumerate(zip(ws, bs, strict=True)):
         o = bufs[k][: h.shape[0]]
@@ -598,7 +609,7 @@ def _layers(
             else:
                 torch.nn.functional.selu(o, inplace=True)
         h = o
-    return h
+    return h[:rows]
 
 
 def _rng_state(net: FNN, gen: torch.Generator, device: torch.device) -> dict[str, Any]:
