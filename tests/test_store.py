@@ -352,6 +352,41 @@ def test_provenance_record_has_every_field_and_tolerates_no_git(tmp_path):
     assert rec["packages"]["numpy"] and rec["wall_seconds"] == 1.235
 
 
+def _record(tmp_path: Path) -> dict:
+    return store.provenance_record(
+        rule="train", key="k", params={}, seeds={}, code="c", inputs=[], outputs=[],
+        started=store.now(), wall_seconds=0.0, cwd=tmp_path,
+    )  # fmt: skip
+
+
+def test_provenance_names_the_cpu_and_torchs_kernel_branch_only_where_torch_ran(
+    tmp_path, monkeypatch
+):
+    # torch's float32 bits depend on the instruction-set branch its kernels take, so a record
+    # of a job that used torch says which; a job that did not import torch does not pay for it.
+    import sys
+
+    import torch
+
+    monkeypatch.setenv("MKL_CBWR", "COMPATIBLE")
+    host = _record(tmp_path)["host"]
+    assert host["cpu"] == store.cpu_model()
+    assert host["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert host["MKL_CBWR"] == "COMPATIBLE" and "ATEN_CPU_CAPABILITY" in host
+    monkeypatch.delitem(sys.modules, "torch")
+    assert "torch_cpu_capability" not in _record(tmp_path)["host"]
+
+
+def test_cpu_model_reads_cpuinfo_and_falls_back_to_the_platform(tmp_path, monkeypatch):
+    info = tmp_path / "cpuinfo"
+    info.write_text("processor\t: 0\nvendor_id\t: X\nmodel name\t: Some CPU @ 2.0GHz\n")
+    assert store.cpu_model(info) == "Some CPU @ 2.0GHz"
+    monkeypatch.setattr(store.platform, "processor", lambda: "x86_64")
+    assert store.cpu_model(tmp_path / "missing") == "x86_64"
+    info.write_text("processor\t: 0\n")  # no model line (some ARM kernels)
+    assert store.cpu_model(info) == "x86_64"
+
+
 # -- the plan ---------------------------------------------------------------------------------
 
 

@@ -34,6 +34,7 @@ import numpy as np
 
 from . import store
 from .io import atomic_write
+from .store import canonical_json
 
 # pandas is imported inside the table functions: the sweep jobs (run_cell) do without it.
 if TYPE_CHECKING:
@@ -429,7 +430,7 @@ def slope_table(
 
 def _free_of_obstacles(cell: Mapping[str, Any]) -> str:
     """A cell's parameters with no obstacles, as a key that finds its obstacle-free twin."""
-    return store.canonical_json({**cell, "world": without_obstacles(cell["world"])})
+    return canonical_json({**cell, "world": without_obstacles(cell["world"])})
 
 
 def obstacle_effect_table(

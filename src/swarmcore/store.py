@@ -606,8 +606,40 @@ def provenance_record(
             "name": socket.gethostname(),
             "platform": platform.platform(),
             "cpus": os.cpu_count(),
+            "cpu": cpu_model(),
             "user": user,
+            **_torch_cpu(),
         },
+    }
+
+
+def cpu_model(cpuinfo: str | os.PathLike = "/proc/cpuinfo") -> str | None:
+    """The processor's model name (Linux's /proc/cpuinfo; else ``platform.processor()``)."""
+    try:
+        with open(cpuinfo) as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
+def _torch_cpu() -> dict[str, Any]:
+    """Which instruction-set branch torch's CPU kernels took, where the job used torch.
+
+    torch's float32 results differ in their last bits between branches (ATen's AVX2 and
+    AVX-512 kernels, MKL's code paths), and the simulation amplifies them: a network trained,
+    or a learned cell run, on another branch gives other episodes. Read only if the job has
+    imported torch, so that the other jobs do not pay its import.
+    """
+    torch = sys.modules.get("torch")
+    if torch is None:
+        return {}
+    return {
+        "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "MKL_CBWR": os.environ.get("MKL_CBWR"),
+        "ATEN_CPU_CAPABILITY": os.environ.get("ATEN_CPU_CAPABILITY"),
     }
 
 
