@@ -124,8 +124,8 @@ from .world import ParameterError
 #: Fig. 4: input, four hidden layers, output.
 LAYERS = (30, 128, 256, 256, 128, 2)
 #: MKL's sgemm takes other code paths for the smallest batches, and their rows differ in the
-#: last bits from the same rows in a larger batch: a single row on the host of our earlier
-#: builds (its CPU not recorded), up to 3 on an AMD EPYC (AVX2) host (2026-12-14).
+#: last bits from the same rows in a larger batch: a single row on the Intel Xeon (AVX-512)
+#: hosts of our earlier builds, up to 3 on an AMD EPYC (AVX2) host (2026-12-14).
 #: :func:`_layers` pads chunks of fewer rows to this many, so that a row's result does not
 #: depend on its batch.
 MIN_ROWS = 16
@@ -568,8 +568,9 @@ def _mse(
     set it took 0.60 s against 0.84 for the plain module in chunks of 16 k (ReLU), 0.92
     against 1.20 (SELU), on one thread (2026-12-14). The weights stay in the module's (out,
     in) layout, read transposed as ``nn.Linear`` reads them: MKL on an AMD EPYC (AVX2) host
-    gives other last bits for an (in, out) copy (relative 1e-8 in the error; on the host of
-    our earlier builds it did not); the time is the same (0.70 s against 0.72, 100 k rows).
+    gives other last bits for an (in, out) copy (relative 1e-8 in the error; on the Intel
+    hosts of our earlier builds it did not); the time is the same (0.70 s against 0.72, 100 k
+    rows).
     """
     ws = [lin.weight.detach().t() for lin in net.layers]
     bs = [lin.bias.detach() for lin in net.layers]
