@@ -801,6 +801,10 @@ EFFECT_TABLES = {
     "obstacle_push_effect": "obstacle_push",
     "obstacle_lookahead_effect": "obstacle_lookahead",
 }
+#: The title of the figures that vary the avoidance rule at Fig. 9's obstacles.
+_RULE_FIGURE_TITLE = (
+    "Beyond the paper: mI with Fig. 9's obstacles against the same episodes without"
+)
 #: ... and their figures: name -> (effect table, title, x axis scale).
 EFFECT_FIGURES = {
     "obstacle_count": (
@@ -808,16 +812,8 @@ EFFECT_FIGURES = {
         "Beyond the paper: mI with obstacles against the same episodes without",
         "log",
     ),
-    "obstacle_push": (
-        "obstacle_push_effect",
-        "Beyond the paper: mI with Fig. 9's obstacles against the same episodes without",
-        "log",
-    ),
-    "obstacle_lookahead": (
-        "obstacle_lookahead_effect",
-        "Beyond the paper: mI with Fig. 9's obstacles against the same episodes without",
-        "log",
-    ),
+    "obstacle_push": ("obstacle_push_effect", _RULE_FIGURE_TITLE, "log"),
+    "obstacle_lookahead": ("obstacle_lookahead_effect", _RULE_FIGURE_TITLE, "log"),
 }
 #: Beyond the paper: figures with the travel-time lower bound drawn in.
 BOUND_FIGURES = ("fig6", "fig10")
