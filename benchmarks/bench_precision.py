@@ -69,11 +69,11 @@ def rns_weights() -> str:
     """The RNS weights of the default config's plan (the ``select`` artefact)."""
     import yaml
 
-    from swarmcore import experiments
+    from swarmcore.plan import plan as make_plan
 
     with open("config/config.yaml") as f:
         config = yaml.safe_load(f)
-    plan = experiments.plan(config, repo=".")
+    plan = make_plan(config, repo=".")
     (sel,) = [a for a in plan.store if a.rule == "select"]
     return sel.path("weights")
 

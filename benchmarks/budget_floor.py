@@ -47,9 +47,10 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from swarmcore import experiments
 from swarmcore.bench import bench_strategy
 from swarmcore.nets import LAYERS, load_weights
+from swarmcore.plan import plan
+from swarmcore.plan.stages import code_stage
 from swarmcore.recipe import TrainConfig, parse_net_type
 from swarmcore.strategies.mlp import _bare_forward
 
@@ -63,7 +64,7 @@ def _rows_of(csv_path: Path, robots: int) -> int:
 
 def count_work(config: dict, repo: Path) -> dict:
     """Network rows, training steps and hand-written robot-steps of a finished build."""
-    p = experiments.plan(config, repo=repo)
+    p = plan(config, repo=repo)
     hand: Counter[str] = Counter()
     work = {"cell_rows": 0, "evolve_rows": 0, "eval_rows": 0, "train_steps": 0, "missing": 0}
     for a in p.store:
@@ -73,7 +74,7 @@ def count_work(config: dict, repo: Path) -> dict:
             continue
         if a.rule == "cell":
             rows = _rows_of(out, a.params["world"]["robots"])
-            if experiments.code_stage("cell", a.params) == "cell/mlp":  # RNS, RNSE, Table 3
+            if code_stage("cell", a.params) == "cell/mlp":  # RNS, RNSE, Table 3
                 work["cell_rows"] += rows
             else:
                 hand[a.params["strategy"]] += rows

@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 from swarmcore import experiments, stats, store
+from swarmcore.plan import Plan, plan, registry, stages
 from swarmcore.world import World
 
 REPO = Path(__file__).resolve().parents[1]
@@ -392,7 +393,7 @@ def test_cpu_model_reads_cpuinfo_and_falls_back_to_the_platform(tmp_path, monkey
 
 def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     cfg = load_config("smoke.yaml")
-    p = experiments.plan(cfg, repo=REPO)
+    p = plan(cfg, repo=REPO)
     # population 2 + obstacles 2 + targets 2 + collect 2, the (50, 10, 10) world thrice, per
     # strategy; beyond the paper, the obstacle counts but 0 and 100 (the (50, 10, 10) world
     # without and with Fig. 9's obstacles) and the pushes but the default (Fig. 9's cell); plus
@@ -409,15 +410,15 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     assert len(p.store.keys("train")) == networks
     paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
                     "fig9_effect"}  # fmt: skip
-    beyond = {t for n in experiments.BEYOND_TARGETS for t in (n, f"{n}_effect")}
+    beyond = {t for n in registry.BEYOND_TARGETS for t in (n, f"{n}_effect")}
     assert "obstacle_push_effect" in beyond and "obstacle_lookahead" in beyond
     tables = paper_tables | beyond
     assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
-    with_rnse = experiments.plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
-    paper_sweeps = [s for s, sw in experiments.SWEEPS.items() if not sw.beyond]
+    with_rnse = plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
+    paper_sweeps = [s for s in registry.SWEEPS if s not in registry.BEYOND_SWEEPS]
     assert set(with_rnse.tables) == tables | {f"wilcoxon_{s}" for s in paper_sweeps}
     assert "results/tables/wilcoxon_population.csv" in with_rnse.files("table4")
-    assert not p.pending and "results/tables/table3.csv" in p.files("all")
+    assert "results/tables/table3.csv" in p.files("all")
     assert p.files("report") == ["results/report/index.html"]
     assert "results/tables/table4.md" in p.files("table4")
     assert all(f.startswith("results/") for f in p.files("all"))
@@ -425,7 +426,7 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
         p.files("fig9")
     )
     # the targets beyond the paper are built when named, not by `all`
-    for target in experiments.BEYOND_TARGETS:
+    for target in registry.BEYOND_TARGETS:
         extra = p.files(target)
         assert f"results/figures/{target}.png" in extra
         assert f"results/tables/{target}_effect.md" in extra
@@ -436,16 +437,16 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
         a.key for n, a in p.tables.items() if n not in beyond
     }
     assert {o.artefact.key for o in report["figures"]} == {
-        a.key for n, a in p.figures.items() if n not in experiments.BEYOND_TARGETS
+        a.key for n, a in p.figures.items() if n not in registry.BEYOND_TARGETS
     }
-    again = experiments.plan(load_config("smoke.yaml"), repo=REPO)
+    again = plan(load_config("smoke.yaml"), repo=REPO)
     assert [a.key for a in again.store] == [a.key for a in p.store]
 
 
 @pytest.mark.parametrize("sweep", ["obstacle_push", "obstacle_lookahead"])
 def test_rule_sweeps_share_fig9s_cell_and_pair_with_table4s(sweep):
     cfg = load_config("smoke.yaml")
-    p = experiments.plan(cfg, repo=REPO)
+    p = plan(cfg, repo=REPO)
     default = getattr(World(), sweep)
     cells = p.tables[sweep].inputs["cells"]
     fig9 = {c.key for c in p.tables["fig9"].inputs["cells"]}
@@ -472,7 +473,7 @@ def test_rule_sweeps_share_fig9s_cell_and_pair_with_table4s(sweep):
 
 def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
     cfg = load_config()
-    p = experiments.plan(cfg, repo=REPO)
+    p = plan(cfg, repo=REPO)
     cells = [p.store.get("cell", k).params for k in p.store.keys("cell")]
     assert all(c["maps"] * c["runs_per_map"] == 1000 for c in cells)
     assert cfg["sweeps"]["population"] == list(range(25, 201, 25))
@@ -499,10 +500,10 @@ def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
 
 def test_plan_changes_only_what_a_key_reaches():
     cfg = load_config("smoke.yaml")
-    base = experiments.plan(cfg, repo=REPO)
+    base = plan(cfg, repo=REPO)
     pop = copy.deepcopy(cfg)
     pop["sweeps"]["population"] = [50, 75]
-    changed = experiments.plan(pop, repo=REPO)
+    changed = plan(pop, repo=REPO)
     for name in ("table4", "fig9", "fig9_effect"):
         assert changed.tables[name].key != base.tables[name].key
     for name in ("table5", "table6", "fig12", "fig15"):
@@ -511,22 +512,20 @@ def test_plan_changes_only_what_a_key_reaches():
         assert changed.figures[name].key == base.figures[name].key
     counts = copy.deepcopy(cfg)
     counts["sweeps"]["obstacle_count"] = [0, 100, 500]
-    beyond = experiments.plan(counts, repo=REPO)
+    beyond = plan(counts, repo=REPO)
     for name in ("obstacle_count", "obstacle_count_effect"):
         assert beyond.tables[name].key != base.tables[name].key
     assert beyond.report.key == base.report.key  # not in the report, nor in `all`
     assert beyond.tables["fig9_effect"].key == base.tables["fig9_effect"].key
     pushes = copy.deepcopy(cfg)
     pushes["sweeps"]["obstacle_push"] = [1.5, 2.5]
-    other = experiments.plan(pushes, repo=REPO)
+    other = plan(pushes, repo=REPO)
     for name in ("obstacle_push", "obstacle_push_effect"):
         assert other.tables[name].key != base.tables[name].key
     assert other.report.key == base.report.key
     assert other.tables["obstacle_count_effect"].key == base.tables["obstacle_count_effect"].key
     workers = dict(cfg, workers=7)
-    assert [a.key for a in experiments.plan(workers, repo=REPO).store] == [
-        a.key for a in base.store
-    ]
+    assert [a.key for a in plan(workers, repo=REPO).store] == [a.key for a in base.store]
 
 
 def _copy_checkout(dst: Path) -> Path:
@@ -537,7 +536,7 @@ def _copy_checkout(dst: Path) -> Path:
     return dst
 
 
-def _keys(p: experiments.Plan) -> dict[str, dict[str, str]]:
+def _keys(p: Plan) -> dict[str, dict[str, str]]:
     """Per rule: what each artefact is (its strategy or params) -> its key."""
     out: dict[str, dict[str, str]] = {}
     for a in p.store:
@@ -549,14 +548,14 @@ def _keys(p: experiments.Plan) -> dict[str, dict[str, str]]:
 def test_an_edit_to_one_strategy_reruns_only_what_runs_it(tmp_path):
     cfg = load_config("smoke.yaml")
     cfg["strategies"] = ["pfsms", "rpso", "tfs", "rns", "rnse"]
-    base = _keys(experiments.plan(cfg, repo=REPO))
+    base = _keys(plan(cfg, repo=REPO))
 
     def edited(name: str, path: str, old: str, new: str) -> dict[str, dict[str, str]]:
         root = _copy_checkout(tmp_path / name)
         f = root / path
         assert old in f.read_text()
         f.write_text(f.read_text().replace(old, new, 1))
-        return _keys(experiments.plan(cfg, repo=root))
+        return _keys(plan(cfg, repo=root))
 
     def cells_changed(keys: dict[str, dict[str, str]]) -> set[str]:
         return {
@@ -585,16 +584,16 @@ def test_an_edit_to_one_strategy_reruns_only_what_runs_it(tmp_path):
 def test_plan_rejects_unknown_strategies_and_parameters():
     cfg = load_config("smoke.yaml")
     with pytest.raises(experiments.ConfigError, match="strategies: 'nosuch'"):
-        experiments.plan(dict(cfg, strategies=["nosuch"]), repo=REPO)
+        plan(dict(cfg, strategies=["nosuch"]), repo=REPO)
     with pytest.raises(experiments.ConfigError, match="strategy_params: .*'bogus'"):
-        experiments.plan(dict(cfg, strategy_params={"pfsms": {"bogus": 1}}), repo=REPO)
+        plan(dict(cfg, strategy_params={"pfsms": {"bogus": 1}}), repo=REPO)
     with pytest.raises(experiments.ConfigError, match="not in strategies"):
-        experiments.plan(dict(cfg, strategy_params={"rpso": {"w": 1.0}}), repo=REPO)
+        plan(dict(cfg, strategy_params={"rpso": {"w": 1.0}}), repo=REPO)
 
 
 def test_learned_strategies_read_the_networks_of_their_stage():
     cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse"])
-    p = experiments.plan(cfg, repo=REPO)
+    p = plan(cfg, repo=REPO)
     cells = [p.store.get("cell", k) for k in p.store.keys("cell")]
     (rns_select,) = [p.store.get("select", k) for k in p.store.keys("select")]
     evolves = [p.store.get("evolve", k) for k in p.store.keys("evolve")]
@@ -617,20 +616,20 @@ def test_learned_strategies_read_the_networks_of_their_stage():
 def test_learning_config_errors_name_the_key():
     cfg = load_config("smoke.yaml")
     with pytest.raises(experiments.ConfigError, match="dataset.seed"):
-        experiments.plan(dict(cfg, dataset={**cfg["dataset"], "seed": cfg["seed"]}), repo=REPO)
+        plan(dict(cfg, dataset={**cfg["dataset"], "seed": cfg["seed"]}), repo=REPO)
     bad_fit = {**cfg["evolve"], "fitness": {**cfg["evolve"]["fitness"], "seed": cfg["seed"]}}
     with pytest.raises(experiments.ConfigError, match="evolve.fitness.seed"):
-        experiments.plan(dict(cfg, evolve=bad_fit), repo=REPO)
+        plan(dict(cfg, evolve=bad_fit), repo=REPO)
     bad_train = {**cfg["train"], "config": {"max_stepz": 5}}
     with pytest.raises(experiments.ConfigError, match="train.config: .*'max_stepz'"):
-        experiments.plan(dict(cfg, train=bad_train), repo=REPO)
+        plan(dict(cfg, train=bad_train), repo=REPO)
     with pytest.raises(experiments.ConfigError, match="select: 'SeLU_SAE'"):
-        experiments.plan(
+        plan(
             dict(cfg, train={**cfg["train"], "types": ["ReLU_NoSAE"]}, select="SeLU_SAE"),
             repo=REPO,
         )
     with pytest.raises(experiments.ConfigError, match="'rnse' takes no parameters"):
-        experiments.plan(
+        plan(
             dict(cfg, strategies=["pfsms", "rnse"], strategy_params={"rnse": {"chunk": 8}}),
             repo=REPO,
         )
@@ -831,29 +830,27 @@ def test_a_job_refuses_to_run_code_other_than_its_key_names(tmp_path):
         tmp_path / "workflow/scripts",
         ignore=shutil.ignore_patterns("__pycache__"),
     )
-    planned = experiments.stage_fingerprints(tmp_path)["sweep_table"]
-    experiments.check_code("sweep_table", planned, tmp_path, "since planning")
+    planned = stages.stage_fingerprints(tmp_path)["sweep_table"]
+    stages.check_code("sweep_table", planned, tmp_path, "since planning")
     f = tmp_path / "src/swarmcore/experiments.py"
     f.write_text(f.read_text().replace('"censored": int(', '"censored": 0 + int(', 1))
-    with pytest.raises(
-        experiments.CodeChangedError, match="rule sweep_table changed since planning"
-    ):
-        experiments.check_code("sweep_table", planned, tmp_path, "since planning")
+    with pytest.raises(stages.CodeChangedError, match="rule sweep_table changed since planning"):
+        stages.check_code("sweep_table", planned, tmp_path, "since planning")
     # a cell checks the code of its own strategy: an edit to another one does not stop it
     rpso = {"strategy": "rpso"}
-    planned = experiments.stage_fingerprints(tmp_path, ["cell/rpso"])["cell/rpso"]
-    experiments.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    planned = stages.stage_fingerprints(tmp_path, ["cell/rpso"])["cell/rpso"]
+    stages.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
     f = tmp_path / "src/swarmcore/strategies/tfs.py"
     f.write_text(
         f.read_text().replace("class TFS(Strategy):", "class TFS(Strategy):\n    x = 1", 1)
     )
-    experiments.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    stages.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
     f = tmp_path / "src/swarmcore/strategies/pso.py"
     f.write_text(f.read_text() + "\nSLOT_EXTRA = 14\n")
-    with pytest.raises(experiments.CodeChangedError, match="rule cell changed"):
-        experiments.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    with pytest.raises(stages.CodeChangedError, match="rule cell changed"):
+        stages.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
     with pytest.raises(experiments.ConfigError, match="names no strategy"):
-        experiments.check_code("cell", planned, tmp_path, "since planning")
+        stages.check_code("cell", planned, tmp_path, "since planning")
     for bad in ("cell/nosuch", "train/rpso"):
         with pytest.raises(experiments.ConfigError, match="is not a strategy or"):
-            experiments.stage_fingerprints(tmp_path, [bad])
+            stages.stage_fingerprints(tmp_path, [bad])

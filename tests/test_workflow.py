@@ -21,7 +21,8 @@ import pandas as pd
 import pytest
 import yaml
 
-from swarmcore import experiments, store
+from swarmcore import store
+from swarmcore.plan import Plan, plan, registry
 
 REPO = Path(__file__).resolve().parents[1]
 SNAKEMAKE = Path(sys.executable).with_name("snakemake")
@@ -29,19 +30,19 @@ COPIED = ("Snakefile", "workflow", "config", "profiles", "src", "README.md")
 CONFIGS = {"default": [], "smoke": ["config/smoke.yaml"], "paper": ["config/paper.yaml"]}
 SMOKE_LIMIT_S = 180
 SMOKE = yaml.safe_load((REPO / "config" / "smoke.yaml").read_text())
-READY = [t for t in experiments.TARGETS if t not in experiments.PENDING]
-#: The ready targets of the paper, the ones `all` builds (not those beyond the paper).
-PAPER = [t for t in READY if t not in experiments.BEYOND_TARGETS]
+READY = [t.name for t in registry.TARGETS]
+#: The targets of the paper, the ones `all` builds (not those beyond the paper).
+PAPER = [t for t in registry.TARGETS if not t.beyond]
 #: The published tables and figures of `all`.
-TABLES = sorted({t for r in PAPER for t in experiments.TARGETS[r][0]})
-FIGURES = sorted({f for r in PAPER for f in experiments.TARGETS[r][1]})
+TABLES = sorted({i.name for t in PAPER for i in t.items if i.table})
+FIGURES = sorted({i.name for t in PAPER for i in t.items if i.figure})
 
 
-def smoke_plan() -> experiments.Plan:
+def smoke_plan() -> Plan:
     return plan_of(SMOKE)
 
 
-def plan_of(over: dict | None = None) -> experiments.Plan:
+def plan_of(over: dict | None = None) -> Plan:
     """The plan of config.yaml updated by ``over`` (nested keys merged, as Snakemake does)."""
 
     def merge(base: dict, new: dict) -> dict:
@@ -51,7 +52,7 @@ def plan_of(over: dict | None = None) -> experiments.Plan:
         return base
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    return experiments.plan(merge(cfg, dict(over or {})), repo=REPO)
+    return plan(merge(cfg, dict(over or {})), repo=REPO)
 
 
 def copy_repo(dest: Path) -> Path:
@@ -183,13 +184,9 @@ def test_every_key_of_the_schema_has_a_description_and_a_range():
 def test_dry_run_of_every_target(fresh, config):
     counts = job_counts(smk(fresh, "-n", *READY, configs=CONFIGS[config]))
     assert counts["cell"] >= 1 and counts["publish_figure"] >= 1
-    for target in sorted(experiments.PENDING):
-        r = smk(fresh, "-n", target, configs=CONFIGS[config])
-        assert r.returncode != 0
-        assert f"{target} (" in output(r) and "not exist yet" in output(r), output(r)[-2000:]
 
 
-def test_all_plans_every_ready_target_and_no_pending_one(fresh):
+def test_all_plans_every_target_of_the_paper(fresh):
     counts = job_counts(smk(fresh, "-n", "all"))
     assert counts["all"] == 1
     files = plan_of().files("all")

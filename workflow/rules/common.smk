@@ -1,6 +1,6 @@
 # Helpers shared by every rule file. Config validation, the plan of artefacts, and the input,
-# param and target functions the rules call. No rules here, and no science: the plan is
-# swarmcore.experiments.plan, the keys and provenance swarmcore.store.
+# output, param and target functions the rules call. No rules here, and no science: the plan
+# is swarmcore.plan (the registry of targets, the planner), the keys swarmcore.store.
 
 import sys
 from pathlib import Path
@@ -16,12 +16,14 @@ validate(config, "../schemas/config.schema.yaml")
 REPO = Path(workflow.basedir)
 sys.path.insert(0, str(REPO / "src"))
 
-from swarmcore import experiments  # noqa: E402
+from swarmcore.experiments import ConfigError  # noqa: E402
+from swarmcore.plan import TARGETS, plan  # noqa: E402
+from swarmcore.plan.stages import STAGES  # noqa: E402
 
-# 3. Every artefact the config asks for, keyed by hash (DESIGN.md §7).
+# 3. Every artefact the config asks for, keyed by hash (docs/store.md).
 try:
-    PLAN = experiments.plan(config, repo=REPO)
-except experiments.ConfigError as exc:
+    PLAN = plan(config, repo=REPO)
+except ConfigError as exc:
     raise WorkflowError(f"config: {exc}") from None
 
 
@@ -38,16 +40,42 @@ def store_inputs(rule_name):
     return inputs
 
 
-def store_param(rule_name, name):
-    """One param of a store rule's job: key, spec (its parameters), seeds or code."""
+def store_outputs(rule_name, report_captions=None):
+    """A store rule's outputs: the files its stage writes (swarmcore.plan.stages.STAGES) in
+    its artefact's folder, and the provenance record. ``report_captions`` maps outputs that
+    `snakemake --report` shows to their caption files."""
+    folder = f"results/store/{rule_name}/{{key}}"
+    out = {n: f"{folder}/{f}" for n, f in STAGES[rule_name].files.items()}
+    for n, caption in (report_captions or {}).items():
+        out[n] = report(out[n], caption=caption, category="Figures")
+    return {**out, "provenance": f"{folder}/provenance.json"}
 
-    def param(wildcards):
-        a = artefact(rule_name, wildcards)
-        return {"key": a.full_key, "spec": a.params, "seeds": a.seeds, "code": a.code}[
-            name
-        ]
 
-    return param
+def store_log(rule_name):
+    return f"results/logs/{rule_name}/{{key}}.log"
+
+
+def store_benchmark(rule_name):
+    return f"results/benchmarks/{rule_name}/{{key}}.tsv"
+
+
+def store_params(rule_name):
+    """A store rule's params: its artefact's full key, spec (parameters), seeds and code
+    fingerprint, which the adapter script reads and the provenance record keeps."""
+
+    def param(name):
+        def value(wildcards):
+            a = artefact(rule_name, wildcards)
+            return {
+                "key": a.full_key,
+                "spec": a.params,
+                "seeds": a.seeds,
+                "code": a.code,
+            }[name]
+
+        return value
+
+    return {name: param(name) for name in ("key", "spec", "seeds", "code")}
 
 
 #: The learning chain is the longest path of `all`: the data set, the trainings of the type RNS
@@ -92,23 +120,12 @@ def published_inputs(kind):
 
     def inputs(wildcards):
         try:
-            a = experiments.published_source(PLAN, kind, wildcards.name)
+            a = PLAN.published_source(kind, wildcards.name)
         except KeyError as exc:
             raise WorkflowError(str(exc)) from None
         return a.output_paths()
 
     return inputs
-
-
-def target_files(target):
-    """The published files of a paper artefact; a pending one fails with its reason."""
-    if target in PLAN.pending:
-
-        def pending(wildcards):
-            raise WorkflowError(PLAN.pending[target])
-
-        return pending
-    return PLAN.files(target)
 
 
 wildcard_constraints:

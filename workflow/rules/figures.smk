@@ -7,24 +7,15 @@ rule sweep_figure:
     input:
         unpack(store_inputs("sweep_figure")),
     output:
-        png=report(
-            "results/store/sweep_figure/{key}/figure.png",
-            caption="../report/figure.rst",
-            category="Figures",
-        ),
-        pdf="results/store/sweep_figure/{key}/figure.pdf",
-        provenance="results/store/sweep_figure/{key}/provenance.json",
+        **store_outputs("sweep_figure", {"png": "../report/figure.rst"}),
     log:
-        "results/logs/sweep_figure/{key}.log",
+        store_log("sweep_figure"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("sweep_figure", "key"),
-        spec=store_param("sweep_figure", "spec"),
-        seeds=store_param("sweep_figure", "seeds"),
-        code=store_param("sweep_figure", "code"),
+        **store_params("sweep_figure"),
     script:
         "../scripts/sweep_figure.py"
 
@@ -34,24 +25,15 @@ rule slope_figure:
     input:
         unpack(store_inputs("slope_figure")),
     output:
-        png=report(
-            "results/store/slope_figure/{key}/figure.png",
-            caption="../report/figure.rst",
-            category="Figures",
-        ),
-        pdf="results/store/slope_figure/{key}/figure.pdf",
-        provenance="results/store/slope_figure/{key}/provenance.json",
+        **store_outputs("slope_figure", {"png": "../report/figure.rst"}),
     log:
-        "results/logs/slope_figure/{key}.log",
+        store_log("slope_figure"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("slope_figure", "key"),
-        spec=store_param("slope_figure", "spec"),
-        seeds=store_param("slope_figure", "seeds"),
-        code=store_param("slope_figure", "code"),
+        **store_params("slope_figure"),
     script:
         "../scripts/slope_figure.py"
 
@@ -61,24 +43,15 @@ rule world_figure:
     input:
         unpack(store_inputs("world_figure")),
     output:
-        png=report(
-            "results/store/world_figure/{key}/figure.png",
-            caption="../report/figure.rst",
-            category="Figures",
-        ),
-        pdf="results/store/world_figure/{key}/figure.pdf",
-        provenance="results/store/world_figure/{key}/provenance.json",
+        **store_outputs("world_figure", {"png": "../report/figure.rst"}),
     log:
-        "results/logs/world_figure/{key}.log",
+        store_log("world_figure"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("world_figure", "key"),
-        spec=store_param("world_figure", "spec"),
-        seeds=store_param("world_figure", "seeds"),
-        code=store_param("world_figure", "code"),
+        **store_params("world_figure"),
     script:
         "../scripts/world_figure.py"
 
@@ -88,19 +61,14 @@ rule effect_figure:
     input:
         unpack(store_inputs("effect_figure")),
     output:
-        png="results/store/effect_figure/{key}/figure.png",
-        pdf="results/store/effect_figure/{key}/figure.pdf",
-        provenance="results/store/effect_figure/{key}/provenance.json",
+        **store_outputs("effect_figure"),
     log:
-        "results/logs/effect_figure/{key}.log",
+        store_log("effect_figure"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("effect_figure", "key"),
-        spec=store_param("effect_figure", "spec"),
-        seeds=store_param("effect_figure", "seeds"),
-        code=store_param("effect_figure", "code"),
+        **store_params("effect_figure"),
     script:
         "../scripts/effect_figure.py"

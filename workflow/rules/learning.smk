@@ -12,23 +12,18 @@ rule dataset:
     input:
         unpack(store_inputs("dataset")),
     output:
-        dataset="results/store/dataset/{key}/dataset.npz",
-        summary="results/store/dataset/{key}/summary.json",
-        provenance="results/store/dataset/{key}/provenance.json",
+        **store_outputs("dataset"),
     log:
-        "results/logs/dataset/{key}.log",
+        store_log("dataset"),
     benchmark:
-        "results/benchmarks/dataset/{key}.tsv"
+        store_benchmark("dataset")
     priority: 10
     threads: workflow.cores  # the head of the chain: every core, nothing else waits on it yet
     resources:
         mem_mb=6000,
         runtime=60,
     params:
-        key=store_param("dataset", "key"),
-        spec=store_param("dataset", "spec"),
-        seeds=store_param("dataset", "seeds"),
-        code=store_param("dataset", "code"),
+        **store_params("dataset"),
     script:
         "../scripts/dataset.py"
 
@@ -38,23 +33,18 @@ rule train:
     input:
         unpack(store_inputs("train")),
     output:
-        weights="results/store/train/{key}/weights.pt",
-        summary="results/store/train/{key}/training.json",
-        provenance="results/store/train/{key}/provenance.json",
+        **store_outputs("train"),
     log:
-        "results/logs/train/{key}.log",
+        store_log("train"),
     benchmark:
-        "results/benchmarks/train/{key}.tsv"
+        store_benchmark("train")
     priority: chain_priority("train")
     threads: config["train"]["threads"]
     resources:
         mem_mb=3000,
         runtime=120,
     params:
-        key=store_param("train", "key"),
-        spec=store_param("train", "spec"),
-        seeds=store_param("train", "seeds"),
-        code=store_param("train", "code"),
+        **store_params("train"),
     script:
         "../scripts/train.py"
 
@@ -64,21 +54,16 @@ rule network_table:
     input:
         unpack(store_inputs("network_table")),
     output:
-        table="results/store/network_table/{key}/table.csv",
-        networks="results/store/network_table/{key}/networks.csv",
-        provenance="results/store/network_table/{key}/provenance.json",
+        **store_outputs("network_table"),
     log:
-        "results/logs/network_table/{key}.log",
+        store_log("network_table"),
     priority: 5
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("network_table", "key"),
-        spec=store_param("network_table", "spec"),
-        seeds=store_param("network_table", "seeds"),
-        code=store_param("network_table", "code"),
+        **store_params("network_table"),
     script:
         "../scripts/network_table.py"
 
@@ -88,21 +73,16 @@ rule select:
     input:
         unpack(store_inputs("select")),
     output:
-        weights="results/store/select/{key}/weights.pt",
-        summary="results/store/select/{key}/selection.json",
-        provenance="results/store/select/{key}/provenance.json",
+        **store_outputs("select"),
     log:
-        "results/logs/select/{key}.log",
+        store_log("select"),
     priority: 9
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("select", "key"),
-        spec=store_param("select", "spec"),
-        seeds=store_param("select", "seeds"),
-        code=store_param("select", "code"),
+        **store_params("select"),
     script:
         "../scripts/select.py"
 
@@ -112,24 +92,18 @@ rule evolve:
     input:
         unpack(store_inputs("evolve")),
     output:
-        weights="results/store/evolve/{key}/weights.pt",
-        history="results/store/evolve/{key}/history.csv",
-        summary="results/store/evolve/{key}/summary.json",
-        provenance="results/store/evolve/{key}/provenance.json",
+        **store_outputs("evolve"),
     log:
-        "results/logs/evolve/{key}.log",
+        store_log("evolve"),
     benchmark:
-        "results/benchmarks/evolve/{key}.tsv"
+        store_benchmark("evolve")
     priority: chain_priority("evolve")
     threads: config["workers"]
     resources:
         mem_mb=3000,
         runtime=120,
     params:
-        key=store_param("evolve", "key"),
-        spec=store_param("evolve", "spec"),
-        seeds=store_param("evolve", "seeds"),
-        code=store_param("evolve", "code"),
+        **store_params("evolve"),
     script:
         "../scripts/evolve.py"
 
@@ -139,24 +113,14 @@ rule evolution_figure:
     input:
         unpack(store_inputs("evolution_figure")),
     output:
-        png=report(
-            "results/store/evolution_figure/{key}/figure.png",
-            caption="../report/figure.rst",
-            category="Figures",
-        ),
-        pdf="results/store/evolution_figure/{key}/figure.pdf",
-        table="results/store/evolution_figure/{key}/curve.csv",
-        provenance="results/store/evolution_figure/{key}/provenance.json",
+        **store_outputs("evolution_figure", {"png": "../report/figure.rst"}),
     log:
-        "results/logs/evolution_figure/{key}.log",
+        store_log("evolution_figure"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("evolution_figure", "key"),
-        spec=store_param("evolution_figure", "spec"),
-        seeds=store_param("evolution_figure", "seeds"),
-        code=store_param("evolution_figure", "code"),
+        **store_params("evolution_figure"),
     script:
         "../scripts/evolution_figure.py"

@@ -57,20 +57,15 @@ rule report_notebook:
     input:
         unpack(store_inputs("report_notebook")),
     output:
-        html="results/store/report_notebook/{key}/index.html",
-        notebook="results/store/report_notebook/{key}/report.ipynb",
-        provenance="results/store/report_notebook/{key}/provenance.json",
+        **store_outputs("report_notebook"),
     log:
-        "results/logs/report_notebook/{key}.log",
+        store_log("report_notebook"),
     threads: 1
     resources:
         mem_mb=2000,
         runtime=10,
     params:
-        key=store_param("report_notebook", "key"),
-        spec=store_param("report_notebook", "spec"),
-        seeds=store_param("report_notebook", "seeds"),
-        code=store_param("report_notebook", "code"),
+        **store_params("report_notebook"),
     script:
         "../scripts/report.py"
 

@@ -10,22 +10,18 @@ rule cell:
     input:
         unpack(store_inputs("cell")),
     output:
-        episodes="results/store/cell/{key}/episodes.csv",
-        provenance="results/store/cell/{key}/provenance.json",
+        **store_outputs("cell"),
     log:
-        "results/logs/cell/{key}.log",
+        store_log("cell"),
     benchmark:
-        "results/benchmarks/cell/{key}.tsv"
+        store_benchmark("cell")
     priority: chain_priority("cell")
     threads: config["workers"]
     resources:
         mem_mb=2000,
         runtime=30,
     params:
-        key=store_param("cell", "key"),
-        spec=store_param("cell", "spec"),
-        seeds=store_param("cell", "seeds"),
-        code=store_param("cell", "code"),
+        **store_params("cell"),
     script:
         "../scripts/cell.py"
 
@@ -35,19 +31,15 @@ rule sweep_table:
     input:
         unpack(store_inputs("sweep_table")),
     output:
-        table="results/store/sweep_table/{key}/table.csv",
-        provenance="results/store/sweep_table/{key}/provenance.json",
+        **store_outputs("sweep_table"),
     log:
-        "results/logs/sweep_table/{key}.log",
+        store_log("sweep_table"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("sweep_table", "key"),
-        spec=store_param("sweep_table", "spec"),
-        seeds=store_param("sweep_table", "seeds"),
-        code=store_param("sweep_table", "code"),
+        **store_params("sweep_table"),
     script:
         "../scripts/sweep_table.py"
 
@@ -57,19 +49,15 @@ rule slopes:
     input:
         unpack(store_inputs("slopes")),
     output:
-        table="results/store/slopes/{key}/slopes.csv",
-        provenance="results/store/slopes/{key}/provenance.json",
+        **store_outputs("slopes"),
     log:
-        "results/logs/slopes/{key}.log",
+        store_log("slopes"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("slopes", "key"),
-        spec=store_param("slopes", "spec"),
-        seeds=store_param("slopes", "seeds"),
-        code=store_param("slopes", "code"),
+        **store_params("slopes"),
     script:
         "../scripts/slopes.py"
 
@@ -79,19 +67,15 @@ rule obstacle_effect:
     input:
         unpack(store_inputs("obstacle_effect")),
     output:
-        table="results/store/obstacle_effect/{key}/effect.csv",
-        provenance="results/store/obstacle_effect/{key}/provenance.json",
+        **store_outputs("obstacle_effect"),
     log:
-        "results/logs/obstacle_effect/{key}.log",
+        store_log("obstacle_effect"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("obstacle_effect", "key"),
-        spec=store_param("obstacle_effect", "spec"),
-        seeds=store_param("obstacle_effect", "seeds"),
-        code=store_param("obstacle_effect", "code"),
+        **store_params("obstacle_effect"),
     script:
         "../scripts/obstacle_effect.py"
 
@@ -101,19 +85,15 @@ rule wilcoxon:
     input:
         unpack(store_inputs("wilcoxon")),
     output:
-        table="results/store/wilcoxon/{key}/wilcoxon.csv",
-        provenance="results/store/wilcoxon/{key}/provenance.json",
+        **store_outputs("wilcoxon"),
     log:
-        "results/logs/wilcoxon/{key}.log",
+        store_log("wilcoxon"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("wilcoxon", "key"),
-        spec=store_param("wilcoxon", "spec"),
-        seeds=store_param("wilcoxon", "seeds"),
-        code=store_param("wilcoxon", "code"),
+        **store_params("wilcoxon"),
     script:
         "../scripts/wilcoxon.py"
 
@@ -123,18 +103,14 @@ rule markdown:
     input:
         unpack(store_inputs("markdown")),
     output:
-        markdown="results/store/markdown/{key}/table.md",
-        provenance="results/store/markdown/{key}/provenance.json",
+        **store_outputs("markdown"),
     log:
-        "results/logs/markdown/{key}.log",
+        store_log("markdown"),
     threads: 1
     resources:
         mem_mb=1000,
         runtime=5,
     params:
-        key=store_param("markdown", "key"),
-        spec=store_param("markdown", "spec"),
-        seeds=store_param("markdown", "seeds"),
-        code=store_param("markdown", "code"),
+        **store_params("markdown"),
     script:
         "../scripts/markdown.py"
