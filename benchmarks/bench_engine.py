@@ -1,4 +1,6 @@
-"""Throughput of the hand-written strategies (DESIGN.md §9): ``python benchmarks/bench_engine.py``.
+"""Throughput of the hand-written strategies (docs/design.md §9).
+
+    python benchmarks/bench_engine.py
 
 The same measurement as ``swarmcore bench``, plus the population sweep of PFSMS, written to
 ``benchmarks/out/engine.json``. Best of several repeats; the load average is recorded beside.

@@ -1,4 +1,4 @@
-"""The learned strategy's evaluation speed against a bare forward pass (DESIGN.md §9).
+"""The learned strategy's evaluation speed against a bare forward pass (docs/design.md §9).
 
 Issue acceptance: one 1000-episode evaluation at 50 robots / 10 targets in at most 12 s on the
 2 cores in float32, and its robot rows per second at least 60% of a bare batched forward pass
@@ -23,9 +23,9 @@ import tempfile
 import time
 from pathlib import Path
 
+from swarmcore.bench import bench_mlp as benchmark
 from swarmcore.engine import Episodes, run_batch, warm_up
 from swarmcore.strategies import make
-from swarmcore.strategies.mlp import benchmark
 from swarmcore.world import World
 
 

@@ -1,6 +1,6 @@
 """Would bfloat16 inference change the learned strategies' search? A measurement, not a test.
 
-performance.md §3.2 measured the network's forward pass 2-5 times faster in bfloat16 (this
+docs/performance.md §3.2 measured the network's forward pass 2-5 times faster in bfloat16 (this
 machine's AMX units) than in float32, and asked for a check with real trained weights before
 anyone adopts it. This script does that check for one weights file (RNS by default), with the
 float32 :class:`~swarmcore.nets.Policy` as the reference:
@@ -10,7 +10,7 @@ float32 :class:`~swarmcore.nets.Policy` as the reference:
    whose rounded state differs;
 2. the bare forward pass in both precisions, same rows, same chunks, one thread;
 3. one 1000-episode evaluation at 50 robots / 10 targets in each precision, same episodes:
-   mI, the two-sided rank-sum p-value between the two (DESIGN.md §5), and the seconds.
+   mI, the two-sided rank-sum p-value between the two (docs/design.md §5), and the seconds.
 
 In the bfloat16 variant the first layer (30 x 128, 3% of the multiply-adds, with Eq. 2's
 normalisation folded in: large offsets that cancel) stays in float32; the three hidden layers

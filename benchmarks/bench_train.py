@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from swarmcore.dataset import Dataset, Samples, load_dataset
+from swarmcore.data import Dataset, Samples, load_dataset
 from swarmcore.nets import FNN, LAYERS, _mse, flush_denormals, train
 from swarmcore.recipe import TrainConfig
 

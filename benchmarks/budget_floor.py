@@ -1,4 +1,4 @@
-"""The least wall time this machine needs for what a config's build computes (DESIGN.md §6).
+"""The least wall time this machine needs for what a config's build computes (docs/design.md §6).
 
 The default scale's build has a 60-minute budget on the 2-core machine. This script asks
 whether any implementation could meet it here: it counts the work the build's artefacts
@@ -47,12 +47,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from swarmcore.bench import bare_forward as _bare_forward
 from swarmcore.bench import bench_strategy
 from swarmcore.nets import LAYERS, load_weights
 from swarmcore.plan import plan
 from swarmcore.plan.stages import code_stage
 from swarmcore.recipe import TrainConfig, parse_net_type
-from swarmcore.strategies.mlp import _bare_forward
 
 BATCH = TrainConfig().batch  # §4.2.3's batch
 

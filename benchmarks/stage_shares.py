@@ -1,4 +1,4 @@
-"""Each stage's share of a finished build, from its ``benchmark:`` files (DESIGN.md §6).
+"""Each stage's share of a finished build, from its ``benchmark:`` files (docs/design.md §6).
 
 Snakemake writes one ``results/benchmarks/<rule>/<key>.tsv`` per job of a rule that has a
 ``benchmark:`` directive; its first column is the job's wall time in seconds. This script

@@ -1,5 +1,5 @@
 # yaml-language-server: $schema=../workflow/schemas/config.schema.yaml
-# Default scale (DESIGN.md §6): every sweep cell 40 maps x 25 runs = 1000 episodes, as the paper.
+# Default scale (docs/design.md §6): every sweep cell 40 maps x 25 runs = 1000 episodes, as the paper.
 # Every key is described, with its allowed range, in workflow/schemas/config.schema.yaml.
 # Other configs (smoke.yaml, paper.yaml) hold only the keys that differ from this one.
 
@@ -26,9 +26,9 @@ defaults:
   robots: 50
   targets: 10
   collect: 10
-# Spacing of the start grid (Fig. 2's "dot array"; the paper gives none). DESIGN.md §3 chose 2;
-# 5 is ours: at 2 RPSO and A-RPSO's neighbourhoods hold most of a large swarm and they flatten
-# (README, "How we differ"). The data set's episodes start from the same grid.
+# Spacing of the start grid (Fig. 2's "dot array"; the paper gives none). The first version of
+# docs/design.md §3 chose 2; 5 is ours: at 2 RPSO and A-RPSO's neighbourhoods hold most of a
+# large swarm and they flatten (README, "How we differ"). The data set's episodes start from the same grid.
 grid_spacing: 5.0
 # Obstacle cells (1 x 1) in the environment of Figs. 8 and 9.
 obstacles: 100

@@ -1,7 +1,7 @@
 # yaml-language-server: $schema=../workflow/schemas/config.schema.yaml
 # The paper's full scale: only the keys that differ from config.yaml (nested keys merge).
 #
-# The sweeps already run at the paper's scale by default (DESIGN.md §6: 40 maps x 25 runs per
+# The sweeps already run at the paper's scale by default (docs/design.md §6: 40 maps x 25 runs per
 # cell, the paper's settings). What differs is learning: ten networks per type trained up to
 # the paper's 1e6 steps with Eq. 3's own decay, 3000 episodes per network for Table 3, and
 # GFWA's fitness over 40 maps x 25 runs for 100 generations (1201 evaluations; the paper does

@@ -8,21 +8,20 @@ import numpy as np
 import pytest
 
 from swarmcore import rng
-from swarmcore.dataset import (
+from swarmcore.data import (
     SPLITS,
-    DatasetError,
     Samples,
-    build_dataset,
     is_search_sample,
     load_dataset,
     normalisation,
-    sample_plan,
     save_dataset,
 )
+from swarmcore.dataset import build_dataset, sample_plan
 from swarmcore.engine import Episodes, run_batch
+from swarmcore.errors import DatasetError, ParameterError
 from swarmcore.sensing import N_FEATURES
 from swarmcore.strategies import make
-from swarmcore.world import RUN_LABEL, ParameterError, World
+from swarmcore.world import RUN_LABEL, World
 
 SEED = 3
 N = 20_000

@@ -2,12 +2,14 @@
 
 import numpy as np
 import pytest
+from reference import _cells_met_in_map_order
 
 import swarmcore.engine as engine
 from swarmcore.action import act
 from swarmcore.engine import Episodes, run_batch, run_episodes, simulate
+from swarmcore.errors import ParameterError
 from swarmcore.strategies import make
-from swarmcore.world import ParameterError, World
+from swarmcore.world import World
 
 
 def _state(n, x, y):
@@ -220,26 +222,6 @@ def test_avoidance_looks_as_many_steps_ahead_as_it_is_told():
     assert seen["y"][0, 0] == pytest.approx(500.3 - 1.5 * 5.0 / n)
     with pytest.raises(ValueError, match="obstacle_lookahead=0.5 is out of range"):
         World(obstacle_lookahead=0.5)
-
-
-def _cells_met_in_map_order(x0, y0, dx, dy, cells, reach):
-    """Plain-Python twin of the obstacle query: every cell the step meets, in the map's order."""
-    met = []
-    for k, (cx, cy) in enumerate(cells):
-        if abs(cx + 0.5 - x0) > reach or abs(cy + 0.5 - y0) > reach:
-            continue
-        lo_x, hi_x, lo_y, hi_y = cx - 0.5, cx + 1.5, cy - 0.5, cy + 1.5
-        t0, t1 = 0.0, 1.0
-        for p, d, lo, hi in ((x0, dx, lo_x, hi_x), (y0, dy, lo_y, hi_y)):
-            if d == 0.0:
-                if p < lo or p > hi:
-                    t0 = 2.0
-                continue
-            a, b = sorted(((lo - p) / d, (hi - p) / d))
-            t0, t1 = max(t0, a), min(t1, b)
-        if t0 <= t1:
-            met.append(k)
-    return met
 
 
 def test_obstacle_query_finds_the_first_cell_of_the_map_list_the_step_meets():

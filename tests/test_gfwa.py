@@ -5,7 +5,7 @@ generation), measured over 20 seeds when the tests were written:
 
 - shifted sphere from f(x0) ~ 2.5e4, amplitude 10, 9000 evaluations: correct GFWA reaches
   1e-12.5 .. 1e-9.2 (median 1e-10.5); with the guiding vector's sign flipped (the pitfall of
-  research/gfwa.md section 1.4) only 1e-7.0 .. 1e-5.4. The test asserts < 1e-8 and checks that
+  docs/evolution.md section 1.4) only 1e-7.0 .. 1e-5.4. The test asserts < 1e-8 and checks that
   the flipped version fails it.
 - shifted Rosenbrock from f(x0) ~ 2.5e4 (x0 within +-2 of the optimum per coordinate),
   amplitude 1, 30000 evaluations: 4.5 .. 22.7 (median 20); the test asserts < 35. (The usual
@@ -60,7 +60,7 @@ def test_guiding_vector_hand_example():
     np.testing.assert_array_equal(guiding_vector(sparks, values, 0.2), [-2.0, 2.0])
     # k = floor(0.4 * 5) = 2: best {1, 4}, worst {3, 0}
     np.testing.assert_array_equal(guiding_vector(sparks, values, 0.4), [1.0, -1.0])
-    assert gfwa.guide_count(11, 0.2) == 2  # the paper's setting (gfwa.md section 1.4)
+    assert gfwa.guide_count(11, 0.2) == 2  # the paper's setting (docs/evolution.md section 1.4)
     assert gfwa.guide_count(100, 0.29) == 29
     assert gfwa.guide_count(3, 0.2) == 1
 
@@ -68,12 +68,14 @@ def test_guiding_vector_hand_example():
 def test_guiding_spark_points_downhill_in_low_dimension():
     D_, a = _guiding_deltas(2, 300)
     cos = (D_ @ -a) / np.linalg.norm(D_, axis=1)
-    assert cos.mean() > 0.9  # measured 0.95 (gfwa.md: 0.96); a flipped sign gives -0.95
+    assert (
+        cos.mean() > 0.9
+    )  # measured 0.95 (docs/evolution.md §1.4: 0.96); a flipped sign gives -0.95
 
 
 def test_guiding_spark_points_downhill_on_average_in_258_dimensions():
-    # gfwa.md section 1.4: with d = 258 and 11 sparks one guiding vector is only weakly aligned
-    # (mean cosine 0.16, |delta| ~ 9.4 A), but on average it points downhill.
+    # docs/evolution.md section 1.4: with d = 258 and 11 sparks one guiding vector is only
+    # weakly aligned (mean cosine 0.16, |delta| ~ 9.4 A), but on average it points downhill.
     D_, a = _guiding_deltas(258, 300, amplitude=3e-3)
     norms = np.linalg.norm(D_, axis=1)
     cos = (D_ @ -a) / norms
@@ -203,8 +205,9 @@ def test_converges_on_shifted_sphere_30d(seed):
 
 
 def test_sphere_threshold_fails_with_a_sign_flipped_guiding_spark(monkeypatch):
-    # the public-port bug of gfwa.md section 1.4 (worst minus best): the assertion above must
-    # catch it, so a flipped guide must miss 1e-8 (measured 1e-7.0 .. 1e-5.4 over 20 seeds)
+    # the public-port bug of docs/evolution.md section 1.4 (worst minus best): the assertion
+    # above must catch it, so a flipped guide must miss 1e-8 (measured 1e-7.0 .. 1e-5.4 over
+    # 20 seeds)
     monkeypatch.setattr(
         gfwa, "guiding_vector", lambda s, v, sigma=0.2: -guiding_vector(s, v, sigma)
     )
@@ -221,7 +224,7 @@ def test_converges_on_shifted_rosenbrock_30d(seed):
 
 
 def test_fixed_amplitude_would_not_converge():
-    # the same sphere run with ca = cr = 1 (no dynamic amplitude, gfwa.md section 1.2.5)
+    # the same sphere run with ca = cr = 1 (no dynamic amplitude, docs/evolution.md section 1.2.5)
     res = minimize(sphere, np.zeros(D), budget=3000, amplitude=10.0, ca=1.0, cr=1.0, seed=0)
     good = minimize(sphere, np.zeros(D), budget=3000, amplitude=10.0, seed=0)
     assert good.fun < 1e-3 * res.fun  # the dynamic amplitude is what makes it converge

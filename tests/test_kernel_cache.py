@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 from swarmcore import kernel_cache
-from swarmcore.fingerprint import PACKAGE_DIR
+from swarmcore.codeprint import PACKAGE_DIR
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 

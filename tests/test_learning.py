@@ -10,8 +10,9 @@ import pytest
 import torch
 
 from swarmcore import learning
+from swarmcore.errors import ParameterError
 from swarmcore.nets import FNN, Weights, load_weights, save_weights
-from swarmcore.world import ParameterError, World
+from swarmcore.world import World
 
 
 def write_training(path, net_type, seed, vali=0.1):

@@ -12,7 +12,8 @@ import torch
 import swarmcore
 from swarmcore import cli
 from swarmcore.dataset import build_dataset
-from swarmcore.nets import FNN, Policy, TrainConfig, Weights, WeightsError, load_weights, train
+from swarmcore.errors import WeightsError
+from swarmcore.nets import FNN, Policy, TrainConfig, Weights, load_weights, train
 from swarmcore.strategies import REGISTRY, make, names
 
 

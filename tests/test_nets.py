@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 import torch
 
-from swarmcore.dataset import Dataset, Samples, normalisation, save_dataset
+from swarmcore.data import Dataset, Samples, normalisation, save_dataset
+from swarmcore.errors import WeightsError
 from swarmcore.nets import (
     FNN,
     KEEP_PROB,
@@ -23,7 +24,6 @@ from swarmcore.nets import (
     Policy,
     TrainConfig,
     Weights,
-    WeightsError,
     learning_rate,
     load_weights,
     save_weights,

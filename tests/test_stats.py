@@ -9,7 +9,7 @@ import pytest
 from scipy import stats as st
 
 from swarmcore import stats
-from swarmcore.world import ParameterError
+from swarmcore.errors import ParameterError
 
 # --------------------------------------------------------------------------- ranksum
 
@@ -79,7 +79,7 @@ def test_ranksum_is_two_sided_and_symmetric():
 
 def test_ranksum_differs_from_scipy_ranksums_on_tied_integers():
     # integer iteration counts are heavily tied; ranksums has no tie/continuity correction
-    # (research/gfwa.md section 5), so it must not be what we compute
+    # (docs/evolution.md section 5), so it must not be what we compute
     rng = np.random.default_rng(7)
     a = rng.integers(0, 6, size=40)
     b = rng.integers(1, 7, size=40)
@@ -90,7 +90,9 @@ def test_ranksum_differs_from_scipy_ranksums_on_tied_integers():
 def test_ranksum_detects_a_clear_difference_and_handles_all_ties():
     rng = np.random.default_rng(0)
     a = np.round(rng.normal(148.4, 20.0, 1000))
-    b = np.round(rng.normal(154.6, 22.3, 1000))  # the paper's PFSMS vs RNSE (gfwa.md section 5)
+    b = np.round(
+        rng.normal(154.6, 22.3, 1000)
+    )  # the paper's PFSMS vs RNSE (docs/evolution.md section 5)
     assert stats.ranksum(a, b).significant()
     same = stats.ranksum([5, 5, 5], [5, 5])
     assert same.pvalue == 1.0 and same.z == 0.0

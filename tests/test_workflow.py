@@ -21,7 +21,7 @@ import pandas as pd
 import pytest
 import yaml
 
-from swarmcore import store
+from swarmcore import codeprint
 from swarmcore.plan import Plan, plan, registry
 
 REPO = Path(__file__).resolve().parents[1]
@@ -411,9 +411,7 @@ def test_editing_the_simulator_reruns_the_simulations_only(built):
     repo = built["repo"]
     engine = repo / "src/swarmcore/engine.py"
     original = engine.read_text()
-    fp_before = store.CodeFingerprinter(repo / "src").fingerprint(
-        ["swarmcore.experiments:run_cell"]
-    )
+    fp_before = codeprint.CodeFingerprinter(repo / "src").fingerprint(["swarmcore.cells:run_cell"])
     try:
         # a docstring or comment is not a code change
         engine.write_text(
@@ -424,8 +422,8 @@ def test_editing_the_simulator_reruns_the_simulations_only(built):
         # data set's recorder, the evolution's fitness)
         engine.write_text(original)
         insert_into_function(engine, "run_batch", "_edited = True")
-        fp_after = store.CodeFingerprinter(repo / "src").fingerprint(
-            ["swarmcore.experiments:run_cell"]
+        fp_after = codeprint.CodeFingerprinter(repo / "src").fingerprint(
+            ["swarmcore.cells:run_cell"]
         )
         assert fp_after != fp_before
         counts = job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"]))

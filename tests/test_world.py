@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from swarmcore.world import ParameterError, World, fitness_at, make_map, start_grid
+from swarmcore.errors import ParameterError
+from swarmcore.world import World, fitness_at, make_map, start_grid
 
 
 def _f(x, y, targets, alive=None):

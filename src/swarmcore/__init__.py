@@ -8,12 +8,13 @@ comparison strategies, and the learned networks. Start with :func:`simulate`.
 from __future__ import annotations
 
 from . import kernel_cache
-from .fingerprint import code_fingerprint
+from .codeprint import code_fingerprint
 
 kernel_cache.configure()
 
 from .engine import Result, simulate  # noqa: E402
-from .world import ParameterError, World  # noqa: E402
+from .errors import ParameterError  # noqa: E402
+from .world import World  # noqa: E402
 
 __version__ = "0.1.0"
 __all__ = ["simulate", "Result", "World", "ParameterError", "code_fingerprint", "__version__"]

@@ -19,7 +19,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .strategies.common import PROCESSING
+from .states import PROCESSING
 
 _HALF_ROBOT = 0.5  # robots are 1 x 1 squares (§3.2): keep the centre 0.5 off a cell
 
@@ -102,7 +102,7 @@ def sort_obstacles(obst: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 @nb.njit(inline="always", cache=True)
 def _avoid(x0, y0, dx, dy, obst, oid, n_obst, push, look):
-    """Obstacle rule of the paper's ref. [11] (research/strategies.md §7).
+    """Obstacle rule of the paper's ref. [11] (docs/world.md §7).
 
     If the step would enter an obstacle, add a push of size ``push`` perpendicular to the
     step, on the side away from the obstacle's centre, and re-normalise; up to 3 tries, then

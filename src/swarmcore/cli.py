@@ -1,4 +1,4 @@
-"""The command line: ``swarmcore simulate | render | bench`` (DESIGN.md §8).
+"""The command line: ``swarmcore simulate | render | bench`` (docs/design.md §8).
 
 Bad input ends with one line naming the field and what is allowed, exit status 2, and no
 partial output.
@@ -194,8 +194,7 @@ def _bench(a: argparse.Namespace) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .strategies import UnknownStrategyError
-    from .world import ParameterError
+    from .errors import ParameterError, UnknownStrategyError
 
     try:
         args = build_parser().parse_args(argv)

@@ -1,4 +1,4 @@
-"""The engine: E episodes x N robots stepped in lock-step (DESIGN.md §4).
+"""The engine: E episodes x N robots stepped in lock-step (docs/design.md §4).
 
 Each iteration: the sensing kernel builds the 30-D features, the strategy decides, the
 shared action kernel moves robots and collects targets. Finished episodes are skipped at
@@ -14,45 +14,21 @@ import os
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from multiprocessing import get_context
 
 import numpy as np
 
 from . import rng
 from .action import act, sort_obstacles
+from .errors import ParameterError
 from .sensing import N_FEATURES, sense
-from .strategies import Strategy, make
-from .world import RUN_LABEL, ParameterError, World, make_map, start_grid
+from .strategies import make
+from .strategies.base import Step, Strategy
+from .world import RUN_LABEL, World, make_map, start_grid
 
 #: Compact when at least this share of the batch's rows belongs to finished episodes.
 COMPACT_SHARE = 0.2
-
-
-@dataclass
-class Step:
-    """What a strategy sees and fills at one iteration (arrays: leading axis = live episodes)."""
-
-    world: World
-    it: int
-    feat: np.ndarray  # (E, N, 30) float64, Table 1
-    fit: np.ndarray  # (E, N) fitness at each robot
-    seen: np.ndarray  # (E, N) index of the target a robot perceives, -1 if none
-    x: np.ndarray
-    y: np.ndarray
-    vx: np.ndarray
-    vy: np.ndarray
-    state: np.ndarray
-    keys: np.ndarray  # (E,) random-stream keys
-    active: np.ndarray  # (E,) bool
-    tx: np.ndarray
-    ty: np.ndarray
-    alive: np.ndarray
-    memory: dict[str, np.ndarray]
-    heading: np.ndarray  # out (E, N)
-    next_state: np.ndarray  # out (E, N) int8
-    speed: np.ndarray  # out (E, N)
-    episode: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))  # batch rows
 
 
 @dataclass

@@ -3,14 +3,14 @@
 The paper (§4.3.2-4.3.3) fine-tunes the 258 last-layer parameters of the RNS network with GFWA
 (Li, Zheng & Tan, IEEE TEVC 2017): 1 firework, 11 sparks, initial explosion amplitude 3e-3,
 fitness = mean iterations over 40 maps x 25 runs. The paper does not restate the algorithm; the
-operators below follow ``research/gfwa.md`` §1.2-1.4 (paraphrased from the GFWA paper and the
+operators below follow ``docs/evolution.md`` §1.2-1.4 (paraphrased from the GFWA paper and the
 same lab's dynFWA / BBFWA / LoTFWA code):
 
 1. explosion: ``sparks`` points, every coordinate offset by U[-A, A] around the firework;
 2. coordinates that leave the bounds (if any) are re-drawn uniformly inside them;
 3. guiding spark: ``G = X + mean(best k sparks) - mean(worst k sparks)``, ``k = floor(sigma *
    sparks)`` (at least 1). Best minus worst: two public ports have the sign reversed, so their
-   guiding spark points uphill (gfwa.md §1.4); the tests check the direction;
+   guiding spark points uphill (docs/evolution.md §1.4); the tests check the direction;
 4. elitist selection: the new firework is the best of {firework, sparks, guiding spark};
 5. amplitude ``A *= ca`` if the firework strictly improved, ``A *= cr`` otherwise.
 
@@ -21,7 +21,7 @@ function evaluations, x0's included; a generation (``sparks + 1`` evaluations) s
 fits in what is left, so a budget is an upper bound.
 
 :func:`minimize_sep_cma` runs pycma's separable CMA-ES behind the same ``f``/budget interface, for
-the comparison of gfwa.md §4.
+the comparison of docs/evolution.md §4.
 """
 
 from __future__ import annotations
@@ -37,8 +37,8 @@ from typing import Any
 
 import numpy as np
 
+from .errors import ParameterError
 from .io import atomic_write
-from .world import ParameterError
 
 __all__ = [
     "GFWA",
@@ -163,7 +163,8 @@ def _as_values(values: Any, k: int, what: str = "values") -> np.ndarray:
 
 
 def guide_count(sparks: int, sigma: float) -> int:
-    """``k = floor(sigma * sparks)``, at least 1 (gfwa.md §1.2.3; 2 for the paper's 11 sparks).
+    """``k = floor(sigma * sparks)``, at least 1 (docs/evolution.md §1.2.3; 2 for the paper's 11
+    sparks).
 
     The small epsilon keeps e.g. 0.29 * 100 = 28.999999999999996 from flooring to 28.
     """
@@ -307,13 +308,14 @@ class GFWA:
             self._select(cands[0], float(y[0]))
 
     def _explode(self) -> np.ndarray:
-        # gfwa.md §1.2.1: all coordinates offset, uniform in [-A, A] (the GFWA-lineage code; the
-        # older dimension mask of EFWA/dynFWA is not used).
+        # docs/evolution.md §1.2.1: all coordinates offset, uniform in [-A, A] (the GFWA-lineage
+        # code; the older dimension mask of EFWA/dynFWA is not used).
         offsets = self.rng.uniform(-self.amplitude, self.amplitude, size=(self.sparks, self.dim))
         return self._map_into_bounds(self.x + offsets)
 
     def _map_into_bounds(self, pts: np.ndarray) -> np.ndarray:
-        # gfwa.md §1.2.2: an out-of-bounds coordinate is re-drawn uniformly inside the bounds.
+        # docs/evolution.md §1.2.2: an out-of-bounds coordinate is re-drawn uniformly inside the
+        # bounds.
         if self.bounds is None:
             return pts
         lo = np.broadcast_to(self.bounds[0], pts.shape)
@@ -326,9 +328,9 @@ class GFWA:
         return pts
 
     def _select(self, guide: np.ndarray, f_guide: float) -> None:
-        # gfwa.md §1.2.4-5: elitist choice among {firework, sparks, guide}; the amplitude grows
-        # on a strict improvement, shrinks otherwise. On a tie the spark (told first) wins,
-        # and a candidate merely equal to the firework does not replace it.
+        # docs/evolution.md §1.2.4-5: elitist choice among {firework, sparks, guide}; the
+        # amplitude grows on a strict improvement, shrinks otherwise. On a tie the spark (told
+        # first) wins, and a candidate merely equal to the firework does not replace it.
         ib = int(np.argmin(self.spark_values))
         f_spark = float(self.spark_values[ib])
         if f_guide < f_spark:
@@ -542,12 +544,12 @@ def minimize_sep_cma(
 ) -> MinimizeResult:
     """Minimise ``f`` with pycma's separable CMA-ES (``CMA_diagonal=True``), same interface.
 
-    gfwa.md §4: ``popsize=12`` mirrors GFWA's 12 evaluations per generation and ``sigma0=3e-3``
-    its amplitude. x0 is evaluated first (1 evaluation, as in GFWA), then one call of ``f``
-    per generation of ``popsize`` candidates while a whole generation fits in the budget.
-    pycma's stops on flat or stagnating values are switched off, so that it spends the same
-    budget as GFWA (a noisy, integer-valued fitness is often flat at small scales). The
-    result is the best point ever evaluated.
+    docs/evolution.md §4: ``popsize=12`` mirrors GFWA's 12 evaluations per generation and
+    ``sigma0=3e-3`` its amplitude. x0 is evaluated first (1 evaluation, as in GFWA), then one
+    call of ``f`` per generation of ``popsize`` candidates while a whole generation fits in
+    the budget. pycma's stops on flat or stagnating values are switched off, so that it spends
+    the same budget as GFWA (a noisy, integer-valued fitness is often flat at small scales).
+    The result is the best point ever evaluated.
     """
     import cma  # imported here: only this helper needs it
 

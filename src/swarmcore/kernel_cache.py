@@ -16,13 +16,17 @@ Two choices on top of numba's on-disk cache (``cache=True``):
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import os
+import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 import numba
 from numba.core.caching import UserProvidedCacheLocator
 
-from .fingerprint import PACKAGE_DIR, kernel_fingerprint
+from .codeprint import PACKAGE_DIR, kernel_fingerprint
 
 
 class PackageCacheLocator(UserProvidedCacheLocator):
@@ -64,3 +68,25 @@ def configure() -> None:
     numba.config.CACHE_DIR = str(cache_dir())
     if not os.environ.get("NUMBA_CACHE_LOCATOR_CLASSES"):
         numba.config.CACHE_LOCATOR_CLASSES = ",".join(LOCATORS)
+
+
+def compile_lock_path() -> Path:
+    base = Path(numba.config.CACHE_DIR or tempfile.gettempdir())
+    base.mkdir(parents=True, exist_ok=True)
+    return base / ".swarmcore-compile.lock"
+
+
+@contextlib.contextmanager
+def compile_lock() -> Iterator[None]:
+    """Exclusive lock around numba compilation, shared by every process on this machine.
+
+    numba's on-disk cache is not safe when several processes compile the same kernel at once
+    (numba#4807): the first simulation job compiles and writes the cache under the lock, the
+    others wait and then only load it.
+    """
+    with open(compile_lock_path(), "a+") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)

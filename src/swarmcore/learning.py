@@ -1,4 +1,4 @@
-"""The two learning stages as workflow artefacts (paper §4.2-4.3, DESIGN.md §5.1-5.4).
+"""The two learning stages as workflow artefacts (paper §4.2-4.3, docs/design.md §5.1-5.4).
 
 Each function here is the body of one Snakemake rule (``workflow/rules/learning.smk``):
 
@@ -11,11 +11,11 @@ Each function here is the body of one Snakemake rule (``workflow/rules/learning.
 * :func:`evolve`: the second stage (§4.3), GFWA (or, beyond the paper, separable CMA-ES) on
   the 258 values of RNS's last layer; the result is RNSE, and the run's curve is Fig. 5.
 
-The networks are simulated by the sweep rule's :func:`swarmcore.experiments.run_cell` with the
+The networks are simulated by the sweep rule's :func:`swarmcore.cells.run_cell` with the
 weights file as an input, so Table 3's evaluations and the sweeps of RNS and RNSE are cells
 like any other.
 
-Noise in stage 2 (research/gfwa.md §3): a candidate's fitness is its mean iterations over a
+Noise in stage 2 (docs/evolution.md §3): a candidate's fitness is its mean iterations over a
 fixed set of episodes (``fitness_seed``, ``maps x runs_per_map``), the same episodes for every
 candidate of the run (common random numbers). The recorded best therefore carries the winner's
 curse; the incumbent is re-measured on fresh maps (the evaluation maps of the sweeps, seed
@@ -37,8 +37,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from .errors import ParameterError
 from .io import atomic_write, write_json
-from .world import ParameterError
 
 #: What :func:`train_network` takes from a train spec besides the TrainConfig fields.
 _TRAIN_META = ("network",)
@@ -70,7 +70,8 @@ def make_dataset(
     ``spec`` holds build_dataset's keywords, ``world`` as a dict of World fields and
     ``first_robots`` as a list.
     """
-    from .dataset import build_dataset, save_dataset
+    from .data import save_dataset
+    from .dataset import build_dataset
     from .world import World
 
     kw = dict(spec)
@@ -98,7 +99,7 @@ def train_network(
     network to ``out`` and its errors and history to ``summary`` (JSON). The checkpoint is
     removed once both are written.
     """
-    from .dataset import load_dataset
+    from .data import load_dataset
     from .nets import train
 
     config = train_config(spec, threads)
@@ -112,7 +113,7 @@ def train_network(
 
 
 def _cell_stats(path: str | os.PathLike) -> dict[str, Any]:
-    from .experiments import cell_summary
+    from .metrics import cell_summary
 
     return cell_summary(pd.read_csv(path))
 

@@ -81,7 +81,14 @@ Where the paper is silent (our choices):
 
 Weights are saved as a flat dict of tensors with ``torch.save`` and read back with
 ``torch.load(weights_only=True)``: no pickled code. A missing, unreadable or ill-shaped file
-raises :class:`WeightsError`, one line naming the file and what is wrong.
+raises :class:`~swarmcore.errors.WeightsError`, one line naming the file and what is wrong.
+
+Why one module of about 830 lines: the network, its weights file, the inference policy and
+the training loop share one layer loop (``_layers``, used by :class:`Policy` and by the
+training's error pass, so that a row's output is the same in both) and one weight layout;
+split, each half would reach into the other's private parts. The recipe (the configuration
+a training reads, Eq. 3) lives apart in :mod:`swarmcore.recipe`, so that planning needs no
+torch.
 """
 
 from __future__ import annotations
@@ -103,7 +110,8 @@ import torch
 from torch import nn
 
 from . import rng
-from .dataset import Dataset, Samples
+from .data import Dataset, Samples
+from .errors import ParameterError, WeightsError, one_line
 from .io import atomic_write
 from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this module's API)
     HEADING_BOUND,
@@ -119,7 +127,6 @@ from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this mod
     parse_net_type,
 )
 from .sensing import F_VX, F_VY
-from .world import ParameterError
 
 #: Fig. 4: input, four hidden layers, output.
 LAYERS = (30, 128, 256, 256, 128, 2)
@@ -132,10 +139,6 @@ MIN_ROWS = 16
 _ACTIVATION_CODE = {"relu": 0, "selu": 1}
 _TRAIN_LABEL = 30  # seed tree label (swarmcore.rng) of the training seeds
 _FORMAT = 1  # weights file format version
-
-
-class WeightsError(ParameterError):
-    """A weights or checkpoint file that is missing, unreadable or not a network of Fig. 4."""
 
 
 # --- the network --------------------------------------------------------------------------
@@ -302,7 +305,7 @@ def _read(path: Path, what: str) -> Any:
     try:
         return torch.load(path, map_location="cpu", weights_only=True)
     except Exception as exc:  # truncated zip, garbage, a pickle with code: all unreadable here
-        raise WeightsError(f"{what} {path}: not a readable torch file ({_one_line(exc)})") from None
+        raise WeightsError(f"{what} {path}: not a readable torch file ({one_line(exc)})") from None
 
 
 def load_weights(path: str | os.PathLike) -> Weights:
@@ -364,13 +367,6 @@ def load_weights(path: str | os.PathLike) -> Weights:
     )  # fmt: skip
 
 
-def _one_line(exc: BaseException) -> str:
-    text = " ".join(str(exc).split())
-    if len(text) > 160:
-        text = text[:157] + "..."
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
-
-
 # --- batched inference --------------------------------------------------------------------
 
 
@@ -379,7 +375,7 @@ class Policy:
 
     Eq. 2's normalisation is folded into the first layer (W' = W / s, b' = b - W' mu, in
     float64, then float32), which saves one pass over the inputs. Rows go through in chunks of
-    ``chunk`` (default 2048: the fastest on our 2-core machines, performance.md §3.2) with
+    ``chunk`` (default 2048: the fastest on our 2-core machines, docs/performance.md §3.2) with
     pre-allocated buffers, ``addmm`` and in-place activations, denormals flushed to zero
     (:func:`flush_denormals`). The result of a row does not depend on the chunk it lands in
     (checked in the tests): :func:`_layers` pads the smallest chunks (:data:`MIN_ROWS`).

@@ -20,8 +20,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-from .experiments import LABELS, PAPER_ORDER, _order  # noqa: E402
 from .io import atomic_write  # noqa: E402
+from .metrics import (
+    LABELS,
+    PAPER_ORDER,
+    order,  # noqa: E402
+)
 
 #: seaborn's "colorblind" palette (written out: importing seaborn costs each job ~2 s of scipy).
 PALETTE = (
@@ -147,7 +151,7 @@ def sweep_figure(
     ref = pd.read_csv(reference) if reference is not None else None
     plt.rcParams.update(STYLE)
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    strategies = _order(df["strategy"].unique())
+    strategies = order(df["strategy"].unique())
     drew_paper = False
     for s in strategies:
         st = _style(s)
@@ -213,7 +217,7 @@ def effect_figure(
 ) -> None:
     """Beyond the paper: the change in mI that obstacles cause, in % of the obstacle-free mI,
     with the 95% interval of the paired difference, against the setting (an
-    :func:`swarmcore.experiments.obstacle_effect_table`). ``xscale`` ``log`` spreads obstacle
+    :func:`swarmcore.tables.obstacle_effect_table`). ``xscale`` ``log`` spreads obstacle
     counts over decades; the settings are offset a little per strategy so that the intervals
     do not hide each other. ``mark``: a setting to draw a vertical line at (``mark_label``)."""
     if xscale not in ("linear", "log"):
@@ -221,7 +225,7 @@ def effect_figure(
     df = pd.read_csv(effect)
     plt.rcParams.update(STYLE)
     fig, ax = plt.subplots(figsize=(6.0, 4.2))
-    strategies = _order(df["strategy"].unique())
+    strategies = order(df["strategy"].unique())
     values = sorted(df["value"].unique())
     for i, s in enumerate(strategies):
         st = _style(s)
@@ -271,7 +275,7 @@ def slope_figure(
     df = pd.read_csv(slopes)
     plt.rcParams.update(STYLE)
     fig, ax = plt.subplots(figsize=(6.0, 4.0))
-    strategies = _order(df["strategy"].unique())
+    strategies = order(df["strategy"].unique())
     width = 0.38
     for i, s in enumerate(strategies):
         st = _style(s)

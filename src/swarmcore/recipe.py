@@ -12,7 +12,7 @@ import math
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from .world import ParameterError
+from .errors import ParameterError
 
 #: §4.2.3: the keep probability of dropout per activation.
 KEEP_PROB = {"relu": 0.98, "selu": 0.97}

@@ -1,4 +1,4 @@
-"""The report beside the paper (DESIGN.md §5.6): the paper's claims checked one by one.
+"""The report beside the paper (docs/design.md §5.6): the paper's claims checked one by one.
 
 :func:`claims` reads our published tables and returns one row per claim of the paper: what
 the paper says, what we measured, and whether it is reproduced. :func:`build` runs the
@@ -17,8 +17,9 @@ from typing import Any
 
 import pandas as pd
 
-from .experiments import LABELS, pooled_effect
 from .io import atomic_write
+from .metrics import LABELS
+from .tables import pooled_effect
 
 #: §5.2: the paper's ordering at 50 robots and 10 targets, best first.
 PAPER_ORDERING = ("pfsms", "tfs", "iges", "arpso", "rpso")

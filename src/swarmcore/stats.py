@@ -2,11 +2,11 @@
 
 - :func:`ranksum`: the paper's "two-side Wilcoxon rank sum tests (with confidence level 95%)"
   (§4.3.3, §5) on the 1000-run samples. The authors most likely used MATLAB's ``ranksum``;
-  ``research/gfwa.md`` §5 shows that ``scipy.stats.mannwhitneyu(..., method="asymptotic",
+  ``docs/evolution.md`` §5 shows that ``scipy.stats.mannwhitneyu(..., method="asymptotic",
   use_continuity=True)`` reproduces it (normal approximation, tie-corrected variance, 0.5
   continuity correction), whereas ``scipy.stats.ranksums`` has neither correction.
-- :func:`holm`: Holm-Bonferroni adjusted p-values. The paper corrects for nothing; DESIGN.md §5
-  reports Holm-adjusted values beside the paper's uncorrected pairwise tests (gfwa.md §5).
+- :func:`holm`: Holm-Bonferroni adjusted p-values. The paper corrects for nothing; docs/design.md §5
+  reports Holm-adjusted values beside the paper's uncorrected pairwise tests (docs/evolution.md §5).
 - :func:`slope`: the least-squares slopes of Figs. 12 and 15 (extra iterations per added target
   / per added collection time), with a t-based confidence interval the paper does not give.
 - :func:`paired_difference`: beyond the paper, the change in iterations between two runs of the
@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from scipy import stats as _st
 
-from .world import ParameterError
+from .errors import ParameterError
 
 __all__ = [
     "PairedDifference",
@@ -305,7 +305,7 @@ def travel_time_bound(
     target_radius: float = 20.0,
     sense_radius: float = 20.0,
 ) -> float:
-    """A lower bound on the expected iterations of any strategy (research/strategies.md §2.6).
+    """A lower bound on the expected iterations of any strategy (docs/world.md §2.6).
 
     The paper's own bound (from PFSMS's article) is not published; this reconstruction is
     ``max(travel, coverage) + ceil(collect / robots)``: *travel*, the expected distance from

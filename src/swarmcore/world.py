@@ -1,6 +1,6 @@
 """The paper's idealised world (§3.2): map, targets and their ring-shaped fitness fields.
 
-Every default below is our reading of the paper; DESIGN.md §3 lists them. All of them are
+Every default below is our reading of the paper; docs/design.md §3 lists them. All of them are
 fields of :class:`World`, so a config can change any one.
 """
 
@@ -13,14 +13,11 @@ import numba as nb
 import numpy as np
 
 from . import rng
+from .errors import ParameterError
 
 #: Labels of the seed tree (see :mod:`swarmcore.rng`): maps, runs.
 MAP_LABEL = 0
 RUN_LABEL = 1
-
-
-class ParameterError(ValueError):
-    """A parameter outside what is allowed; the message names the field."""
 
 
 @dataclass(frozen=True)
@@ -37,7 +34,7 @@ class World:
     rings: int = 40  # 40 at the centre down to 1 in the outermost ring
     speed: float = 5.0  # maximum distance per iteration (§3.2)
     memory: int = 10  # history records (position, fitness) kept (§3.2)
-    # The start "dot array" of Fig. 2. The paper gives no spacing; DESIGN.md §3 suggested 2,
+    # The start "dot array" of Fig. 2. The paper gives no spacing; docs/design.md §3 suggested 2,
     # but at 2 RPSO and A-RPSO flatten at large populations (from a 200-robot grid 28 wide a
     # robot still has ~136 neighbours at iteration 20, so all follow one best): at 5 their
     # population sweep deviates 5.3% / 4.3% from Table 4 on average instead of 10.1% /

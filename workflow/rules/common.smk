@@ -16,7 +16,7 @@ validate(config, "../schemas/config.schema.yaml")
 REPO = Path(workflow.basedir)
 sys.path.insert(0, str(REPO / "src"))
 
-from swarmcore.experiments import ConfigError  # noqa: E402
+from swarmcore.errors import ConfigError  # noqa: E402
 from swarmcore.plan import TARGETS, plan  # noqa: E402
 from swarmcore.plan.stages import STAGES  # noqa: E402
 

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 title: swarmcore workflow config
 description: >
   The config of the workflow that regenerates the tables and figures of Li & Tan's two-stage
-  imitation learning paper (DESIGN.md §5-6). config/config.yaml holds every key at the default
+  imitation learning paper (docs/design.md §5-6). config/config.yaml holds every key at the default
   scale; config/smoke.yaml and config/paper.yaml hold only the keys that differ. A key that is
   not listed here, or a value outside its range, stops the workflow before any job runs.
 type: object

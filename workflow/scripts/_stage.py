@@ -38,13 +38,13 @@ def stage(smk: Any) -> Iterator[Any]:
     logging.basicConfig(
         stream=log, level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s"
     )
-    from swarmcore import store
+    from swarmcore import provenance
     from swarmcore.plan.stages import check_code
 
     stamp = check_code(
         smk.rule, smk.params.code, SRC.parent, "since it was planned", spec=smk.params.spec
     )
-    started = store.now()
+    started = provenance.now()
     t0 = time.perf_counter()
     logging.info("rule %s, key %s, %d thread(s)", smk.rule, smk.params.key, threads)
     yield smk.params
@@ -52,7 +52,7 @@ def stage(smk: Any) -> Iterator[Any]:
         smk.rule, smk.params.code, SRC.parent, "while the job ran", stamp, spec=smk.params.spec
     )
     outputs = [f for name, f in smk.output.items() if name != "provenance"]
-    store.write_provenance(
+    provenance.write_provenance(
         smk.output.provenance,
         rule=smk.rule,
         key=smk.params.key,

@@ -1,11 +1,11 @@
-"""Adapter: one sweep cell -> one CSV row per episode (swarmcore.experiments.run_cell)."""
+"""Adapter: one sweep cell -> one CSV row per episode (swarmcore.cells.run_cell)."""
 
 import logging
 
 from _stage import stage
 
 with stage(snakemake) as params:
-    from swarmcore.experiments import run_cell
+    from swarmcore.cells import run_cell
 
     summary = run_cell(
         params.spec,

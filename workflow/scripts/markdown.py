@@ -3,7 +3,7 @@
 from _stage import stage
 
 with stage(snakemake) as params:
-    from swarmcore.experiments import markdown_table
+    from swarmcore.markdown import markdown_table
 
     markdown_table(
         params.spec,

@@ -3,6 +3,6 @@
 from _stage import stage
 
 with stage(snakemake) as params:
-    from swarmcore.experiments import obstacle_effect_table
+    from swarmcore.tables import obstacle_effect_table
 
     obstacle_effect_table(params.spec, list(snakemake.input.cells), snakemake.output.table)

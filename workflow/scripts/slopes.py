@@ -3,6 +3,6 @@
 from _stage import stage
 
 with stage(snakemake):
-    from swarmcore.experiments import slope_table
+    from swarmcore.tables import slope_table
 
     slope_table(snakemake.input.table, snakemake.input.paper, snakemake.output.table)

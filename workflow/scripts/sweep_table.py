@@ -3,7 +3,7 @@
 from _stage import stage
 
 with stage(snakemake) as params:
-    from swarmcore.experiments import assemble_table
+    from swarmcore.tables import assemble_table
 
     assemble_table(
         params.spec,

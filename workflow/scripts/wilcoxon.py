@@ -3,6 +3,6 @@
 from _stage import stage
 
 with stage(snakemake) as params:
-    from swarmcore.experiments import wilcoxon_table
+    from swarmcore.tables import wilcoxon_table
 
     wilcoxon_table(params.spec, list(snakemake.input.cells), snakemake.output.table)

@@ -1,13 +1,14 @@
 """Config checks that the schema cannot express: they need swarmcore's own knowledge (the
 strategies and their parameters, the training recipe, which seeds must differ). Each
-raises :class:`~swarmcore.experiments.ConfigError` with a message that names the key."""
+raises :class:`~swarmcore.errors.ConfigError` with a message that names the key."""
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from typing import Any
 
-from ..experiments import LEARNED, ConfigError
+from ..errors import ConfigError
+from ..metrics import LEARNED
 
 
 def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
@@ -53,8 +54,8 @@ def check_learning(config: Mapping[str, Any]) -> None:
     """The seeds of stages 1 and 2 differ from the sweeps' (a network scored on the maps it
     learnt from would be flattered), the training recipe is one swarmcore can run, and the
     network type RNS is chosen from is trained."""
+    from ..errors import ParameterError
     from ..learning import train_config
-    from ..world import ParameterError
 
     if int(config["dataset"]["seed"]) == int(config["seed"]):
         raise ConfigError(

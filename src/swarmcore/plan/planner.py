@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import store
-from ..experiments import TESTED, _order, setting_value, without_obstacles
+from ..metrics import TESTED, order, setting_value, without_obstacles
 from . import registry as reg
 from .checks import check_learning, check_strategies
 from .stages import STAGES, StageCode, code_stage
@@ -256,7 +256,7 @@ class Planner:
         """Every strategy at every setting of a sweep, and their tidy table."""
         values = [sw.value_type(v) for v in self.config["sweeps"][sw.config_list]]
         cells = []
-        for s in _order(list(self.strategies)):
+        for s in order(list(self.strategies)):
             for v in values:
                 world = self.world(obstacles=int(self.config["obstacles"]) if sw.obstacles else 0)
                 if sw.world_key in world or v != setting_value(world, sw.world_key):

@@ -2,7 +2,7 @@
 
 A stage is a rule of the workflow (``cell``, ``train``, ...) or, for the rules that run one
 strategy, ``rule/strategy`` (``cell/rpso``). :data:`STAGES` names, per rule, the swarmcore
-functions its code fingerprint covers (:class:`swarmcore.store.CodeFingerprinter`), the
+functions its code fingerprint covers (:class:`swarmcore.codeprint.CodeFingerprinter`), the
 adapter script under ``workflow/scripts/`` that calls them, and the files it writes into its
 store folder. The fingerprint is part of every artefact key (docs/store.md), and
 :func:`check_code` compares it again when a job starts and before it writes its provenance.
@@ -16,8 +16,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from .. import store
-from ..experiments import ConfigError, simulated_as
+from ..codeprint import CodeFingerprinter
+from ..data import TARGET_STRATEGY
+from ..errors import CodeChangedError, ConfigError
+from ..metrics import simulated_as
 
 
 @dataclass(frozen=True)
@@ -30,19 +32,19 @@ class Stage:
 
 
 STAGES: dict[str, Stage] = {
-    "cell": Stage(("swarmcore.experiments:run_cell",), "cell.py", {"episodes": "episodes.csv"}),
+    "cell": Stage(("swarmcore.cells:run_cell",), "cell.py", {"episodes": "episodes.csv"}),
     "sweep_table": Stage(
-        ("swarmcore.experiments:assemble_table",), "sweep_table.py", {"table": "table.csv"}
+        ("swarmcore.tables:assemble_table",), "sweep_table.py", {"table": "table.csv"}
     ),
-    "slopes": Stage(("swarmcore.experiments:slope_table",), "slopes.py", {"table": "slopes.csv"}),
+    "slopes": Stage(("swarmcore.tables:slope_table",), "slopes.py", {"table": "slopes.csv"}),
     "wilcoxon": Stage(
-        ("swarmcore.experiments:wilcoxon_table",), "wilcoxon.py", {"table": "wilcoxon.csv"}
+        ("swarmcore.tables:wilcoxon_table",), "wilcoxon.py", {"table": "wilcoxon.csv"}
     ),
     "markdown": Stage(
-        ("swarmcore.experiments:markdown_table",), "markdown.py", {"markdown": "table.md"}
+        ("swarmcore.markdown:markdown_table",), "markdown.py", {"markdown": "table.md"}
     ),
     "obstacle_effect": Stage(
-        ("swarmcore.experiments:obstacle_effect_table",),
+        ("swarmcore.tables:obstacle_effect_table",),
         "obstacle_effect.py",
         {"table": "effect.csv"},
     ),
@@ -112,10 +114,6 @@ STRATEGY_RULES = ("cell", "dataset", "evolve")
 REGISTRY_ENTRY = "swarmcore.strategies:REGISTRY"
 
 
-class CodeChangedError(RuntimeError):
-    """The code of a rule changed between planning a job and running it."""
-
-
 def code_stage(rule: str, spec: Mapping[str, Any] | None = None) -> str:
     """The name a job's code is fingerprinted under: ``rule``, or ``rule/strategy`` for the
     rules of :data:`STRATEGY_RULES` (the learned strategies are the ``mlp`` strategy)."""
@@ -124,8 +122,6 @@ def code_stage(rule: str, spec: Mapping[str, Any] | None = None) -> str:
     if rule == "evolve":
         name = "mlp"
     elif rule == "dataset":
-        from ..dataset import TARGET_STRATEGY
-
         name = (spec or {}).get("strategy", TARGET_STRATEGY)
     else:
         if spec is None or "strategy" not in spec:
@@ -153,12 +149,12 @@ def stage_entries(stage: str) -> tuple[list[str], str, list[str]]:
 
 class StageCode(dict[str, str]):
     """Code fingerprints by stage name (:func:`code_stage`), computed on first use from the
-    checkout ``repo`` with one shared :class:`~swarmcore.store.CodeFingerprinter`."""
+    checkout ``repo`` with one shared :class:`~swarmcore.codeprint.CodeFingerprinter`."""
 
     def __init__(self, repo: str | os.PathLike) -> None:
         super().__init__()
         self.repo = Path(repo)
-        self.fp = store.CodeFingerprinter(self.repo / "src")
+        self.fp = CodeFingerprinter(self.repo / "src")
 
     def script(self, stage: str) -> Path:
         return self.repo / "workflow" / "scripts" / stage_entries(stage)[1]

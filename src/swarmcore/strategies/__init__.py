@@ -1,73 +1,22 @@
-"""The strategies. Each one is a :class:`Strategy`: it fills, for every robot of every live
-episode, the next heading, the next state and the speed; the engine senses and acts.
+"""The strategies, by name: :data:`REGISTRY` and :func:`make`, the only place that turns a
+name into an instance. Each strategy lives in a module of its own, beside its kernels, and
+implements :class:`~swarmcore.strategies.base.Strategy`.
 
-Add one by subclassing :class:`Strategy` and listing it in :data:`REGISTRY`.
+Add one by writing its module and listing its class here.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any
 
-import numpy as np
-
-from . import pfsms
-from .common import DIFFUSION, PROCESSING, SEARCH
-
-if TYPE_CHECKING:
-    from ..engine import Step
-
-
-class UnknownStrategyError(ValueError):
-    pass
-
-
-@dataclass
-class Strategy:
-    """Base class. ``params`` are the strategy's own parameters (config values)."""
-
-    name: ClassVar[str] = ""
-    defaults: ClassVar[dict[str, Any]] = {}
-    initial_state: ClassVar[int] = DIFFUSION
-    params: dict[str, Any] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        unknown = sorted(set(self.params) - set(self.defaults))
-        if unknown:
-            allowed = ", ".join(sorted(self.defaults)) or "none"
-            raise UnknownStrategyError(
-                f"{self.name}: unknown parameter {unknown[0]!r} (allowed: {allowed})"
-            )
-        self.params = {**self.defaults, **self.params}
-
-    def init_memory(self, n_ep: int, n_rob: int) -> dict[str, np.ndarray]:
-        """Per-robot memory of the strategy's own, leading axis episodes (compacted with them)."""
-        return {}
-
-    def decide(self, step: Step) -> None:
-        raise NotImplementedError
-
-
-@dataclass
-class PFSMS(Strategy):
-    name: ClassVar[str] = "pfsms"
-    defaults: ClassVar[dict[str, Any]] = dict(pfsms.DEFAULTS)
-
-    def decide(self, step: Step) -> None:
-        p = self.params
-        w = step.world
-        pfsms.decide_all(
-            step.feat, step.active, float(p["p_ini"]), float(p["w"]), float(p["t_b"]),
-            w.target_radius, w.speed, step.heading, step.next_state, step.speed,
-        )  # fmt: skip
-
-
-# The comparison strategies subclass Strategy, so they are imported once it exists.
-from .arpso import ARPSO  # noqa: E402
-from .iges import IGES  # noqa: E402
-from .mlp import MLP  # noqa: E402
-from .rpso import RPSO  # noqa: E402
-from .tfs import TFS  # noqa: E402
+from ..errors import UnknownStrategyError
+from .arpso import ARPSO
+from .base import Strategy
+from .iges import IGES
+from .mlp import MLP
+from .pfsms import PFSMS
+from .rpso import RPSO
+from .tfs import TFS
 
 REGISTRY: dict[str, type[Strategy]] = {
     "pfsms": PFSMS,
@@ -93,17 +42,4 @@ def make(name: str, **params: Any) -> Strategy:
     return cls(params=params)
 
 
-__all__ = [
-    "Strategy",
-    "PFSMS",
-    "RPSO",
-    "ARPSO",
-    "IGES",
-    "TFS",
-    "REGISTRY",
-    "make",
-    "names",
-    "SEARCH",
-    "PROCESSING",
-    "DIFFUSION",
-]
+__all__ = ["REGISTRY", "make", "names"]

@@ -10,7 +10,7 @@ c2 = 0.4 (social), alpha = 0.3, beta = 0.7, c3 = 0.1 (random).
     v <- w_i v + c1 r1 (pbest - x) + c2 r2 (gbest - x) + c3 r3 V u,  move V along v
 
 The formulas of h and s for maximisation, and every choice where the paper is silent, are in
-:mod:`swarmcore.strategies.pso` (research/strategies.md §6.2). In short: h compares the
+:mod:`swarmcore.strategies.pso` (docs/world.md §6.2). In short: h compares the
 robot's best remembered fitness now and one iteration ago; s compares the best and the mean
 current fitness of the robot and its neighbours within the communication radius (Yang uses
 the whole swarm; the neighbourhood is the paper's subpopulation); both are 1 when the
@@ -21,15 +21,13 @@ The robot's memory ``pb_prev`` holds its previous best remembered fitness, 0 at 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
-from . import Strategy, pso
-from .common import SEARCH
-
-if TYPE_CHECKING:
-    from ..engine import Step
+from ..states import SEARCH
+from . import pso
+from .base import Step, Strategy
 
 #: w_ini, c1, c2, alpha, beta, c3: the paper's §5.1 values; random_scale, per_axis: our
 #: choices, as for RPSO (see :mod:`swarmcore.strategies.pso`).

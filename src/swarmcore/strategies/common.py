@@ -1,4 +1,4 @@
-"""Pieces shared by several strategies: state codes, headings, the triangulation gradient."""
+"""Pieces shared by several strategies: headings, the triangulation gradient."""
 
 from __future__ import annotations
 
@@ -6,11 +6,6 @@ import math
 
 import numba as nb
 import numpy as np
-
-# State codes of the paper's Table 1, dim 0.
-SEARCH = -1
-PROCESSING = 0
-DIFFUSION = 1
 
 TWO_PI = 2.0 * math.pi
 
@@ -28,7 +23,7 @@ def wrap_heading(a):
 def triangulate(x0, y0, f0, x1, y1, f1, x2, y2, f2):
     """Uphill unit direction estimated from three samples of the integer fitness field.
 
-    research/strategies.md §2.3: sort by fitness into best b, middle m, worst w; two equal
+    docs/world.md §2.3: sort by fitness into best b, middle m, worst w; two equal
     values give the direction from the worst to the midpoint of the best pair (or from the
     midpoint of the worst pair to the best); otherwise the direction perpendicular to the
     iso-line through m, oriented towards b. Returns (gx, gy, ok); ok is False when the
@@ -116,7 +111,7 @@ GO_TO_TARGET = 2
 
 @nb.njit(inline="always", cache=True)
 def target_rule(found, tgt_x, tgt_y, vx, vy, target_radius):
-    """The target rules every strategy shares (research/strategies.md §1.1, §2.4 rules 1-2).
+    """The target rules every strategy shares (docs/world.md §1.1, §2.4 rules 1-2).
 
     ``found``, ``tgt_x``, ``tgt_y`` are Table 1 dims 4-6 (the robot's own target, else the one
     the nearest reporting neighbour perceives, as an offset). Returns ``(mode, heading)``:

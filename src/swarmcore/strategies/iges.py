@@ -6,7 +6,7 @@ and moves away from the group centre when the group is larger than a threshold o
 members share one fitness value. §5.1: group size threshold 5.
 
 Per robot i, with its group g = {i} and its neighbours within the sensing radius, c the
-centre of g, v the unit previous heading (research/strategies.md §3.3, calibrated there):
+centre of g, v the unit previous heading (docs/world.md §3.3, calibrated there):
 
 0. target rules of every strategy (:func:`common.target_rule`): collect within r_t, else go
    to a target a neighbour reports;
@@ -45,7 +45,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numba as nb
 import numpy as np
@@ -69,12 +69,11 @@ from ..sensing import (
     F_VX,
     F_VY,
 )
-from . import Strategy
+from ..states import PROCESSING, SEARCH
+from .base import Step, Strategy
 from .common import (
     COLLECT,
     GO_TO_TARGET,
-    PROCESSING,
-    SEARCH,
     TWO_PI,
     heading_of,
     neighbour_offset_sum,
@@ -82,9 +81,6 @@ from .common import (
     target_rule_args,
     wrap_select,
 )
-
-if TYPE_CHECKING:
-    from ..engine import Step
 
 #: size: the paper's §5.1 value; inertia and noise: the calibrated reconstruction.
 DEFAULTS: dict[str, Any] = {"size": 5, "inertia": 0.5, "noise": 0.05}

@@ -4,7 +4,7 @@ PFSMS is a pure function of the 30-D feature vector of Table 1 (its 4 random num
 included) and returns Table 2's output, the next heading in (-pi, pi] and the next state.
 That makes it the black box that the networks of stage 1 imitate.
 
-The rules follow the calibrated reconstruction "v3" of research/strategies.md §2.4, with two
+The rules follow the calibrated reconstruction "v3" of docs/world.md §2.4, with two
 changes:
 
 * purity: the hold probability is ``P_ini ** (t + 1)`` where t is feature dim 1, the
@@ -14,7 +14,7 @@ changes:
   no difference in mI at 1000 episodes);
 * target processing ends with its target: a robot in the processing state that no longer
   finds a target (the target vanished) makes the state-change decision of rule 5 at once
-  instead of holding the label and taking search steps (research/strategies.md §2.5 left
+  instead of holding the label and taking search steps (docs/world.md §2.5 left
   this open). A crowded cluster around a collected target then diffuses outward. With the
   v3 reading, mI at 50 robots / 10 targets was 160.7 (dI 34.4) and 263.9 at 50 targets,
   8-12% above the paper; with this rule 155.3 (30.3) and 233.4 (paper 148.4 and 236.5).
@@ -42,6 +42,8 @@ R4 = dim 29 (tie among equally crowded sectors).
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numba as nb
 
@@ -74,11 +76,10 @@ from ..sensing import (
     F_VX,
     F_VY,
 )  # fmt: skip
+from ..states import DIFFUSION, PROCESSING, SEARCH
+from .base import Step, Strategy
 from .common import (
-    DIFFUSION,
     NO_TARGET,
-    PROCESSING,
-    SEARCH,
     TWO_PI,
     fast_atan2,
     least_crowded_heading,
@@ -177,3 +178,17 @@ def decide_all(
             out_heading[e, i] = h
             out_state[e, i] = s
             out_speed[e, i] = speed
+
+
+@dataclass
+class PFSMS(Strategy):
+    name: ClassVar[str] = "pfsms"
+    defaults: ClassVar[dict[str, Any]] = dict(DEFAULTS)
+
+    def decide(self, step: Step) -> None:
+        p = self.params
+        w = step.world
+        decide_all(
+            step.feat, step.active, float(p["p_ini"]), float(p["w"]), float(p["t_b"]),
+            w.target_radius, w.speed, step.heading, step.next_state, step.speed,
+        )  # fmt: skip

@@ -1,4 +1,4 @@
-"""The velocity update shared by RPSO and A-RPSO (paper §2 and §5.1; research/strategies.md §5-6).
+"""The velocity update shared by RPSO and A-RPSO (paper §2 and §5.1; docs/world.md §5-6).
 
 One kernel serves both: RPSO passes a fixed inertia ``w``; A-RPSO (``adaptive``) computes a
 per-robot inertia every iteration from the evolutionary speed ``h`` and the aggregation
@@ -19,7 +19,7 @@ Velocity update (per robot i, positions as offsets from the robot, so x_i = 0):
 
 The robot then moves the world's speed V along v (a robot moves at full speed, §3.2).
 
-Choices where the paper is silent (research/strategies.md §5.2, §6.2, calibrated there and
+Choices where the paper is silent (docs/world.md §5.2, §6.2, calibrated there and
 here):
 
 * v is the robot's last displacement (Table 1 dims 2-3: length V, 0 after collecting, and
@@ -72,11 +72,10 @@ from ..sensing import (
     F_VX,
     F_VY,
 )
+from ..states import PROCESSING, SEARCH
 from .common import (
     COLLECT,
     GO_TO_TARGET,
-    PROCESSING,
-    SEARCH,
     TWO_PI,
     heading_of,
     neighbour_fitness_sum,

@@ -3,7 +3,7 @@
 Paper §2 and §5.1: PSO's velocity update with an obstacle-avoidance term, plus a random
 component against local oscillations; w = 3.0, c1 = 1.0 (cognitive), c2 = 2.0 (social),
 c3 = 0.1 (random). The update and every choice where the paper is silent are in
-:mod:`swarmcore.strategies.pso`; in short (research/strategies.md §5.2):
+:mod:`swarmcore.strategies.pso`; in short (docs/world.md §5.2):
 
     v <- w v + c1 r1 (pbest - x) + c2 r2 (gbest - x) + c3 r3 V u,  move V along v
 
@@ -19,13 +19,11 @@ applied after the decision, rather than a fourth attraction term in the velocity
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
-from . import Strategy, pso
-from .common import SEARCH
-
-if TYPE_CHECKING:
-    from ..engine import Step
+from ..states import SEARCH
+from . import pso
+from .base import Step, Strategy
 
 #: w, c1, c2, c3: the paper's §5.1 values; random_scale, per_axis: our choices (see
 #: :mod:`swarmcore.strategies.pso`).

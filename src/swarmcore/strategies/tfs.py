@@ -5,7 +5,7 @@ equilateral triangle of a leader and two members; the leader chooses the directi
 members follow and keep the formation; an initial diffusion stage adds exploration; a
 triangulation of the three members' fitness estimates the gradient. §5.1 only says "the
 same parameters as in [32]", which we do not have; the values below are the calibrated
-reconstruction of research/strategies.md §4.2 and every one is a parameter.
+reconstruction of docs/world.md §4.2 and every one is a parameter.
 
 Per team (leader L, followers), per iteration:
 
@@ -18,7 +18,7 @@ Per team (leader L, followers), per iteration:
    U(-jitter, jitter); and, after each target of the team has vanished, a new stage of
    ``rediffusion_iters`` iterations with the leader heading into the least crowded of its
    four sectors (Table 1 dims 8-11, :func:`common.least_crowded_heading`).
-2. Search (state SEARCH): g = triangulation (research/strategies.md §2.3,
+2. Search (state SEARCH): g = triangulation (docs/world.md §2.3,
    :func:`common.triangulate`) of the leader's and the two core followers' positions and
    fitness; heading <- unit(inertia heading + g); with no gradient the heading stays.
 3. Border: before moving, a heading component that would take the leader off the map is
@@ -43,7 +43,7 @@ Choices where the paper is silent:
   327/215/166/146; with 10, 305/203/-/151 (100 episodes). The teams keep their members;
   the followers return to their slots;
 * side 10, inertia 0.3, a 30-iteration diffusion stage with jitter 0.2 rad (the calibrated
-  reconstruction of research/strategies.md §4.2); followers are capped at the world's speed
+  reconstruction of docs/world.md §4.2); followers are capped at the world's speed
   V like every robot (slowing the leader to let followers keep up was worse there);
 * a team of fewer than 3 robots triangulates with the leader's best and worst history
   records in place of the missing followers.
@@ -58,7 +58,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numba as nb
 import numpy as np
@@ -81,12 +81,10 @@ from ..sensing import (
     F_VX,
     F_VY,
 )
-from . import Strategy
+from ..states import DIFFUSION, PROCESSING, SEARCH
+from .base import Step, Strategy
 from .common import (
     COLLECT,
-    DIFFUSION,
-    PROCESSING,
-    SEARCH,
     TWO_PI,
     fast_atan2,
     least_crowded_heading,
@@ -94,9 +92,6 @@ from .common import (
     triangulate,
     wrap_heading,
 )
-
-if TYPE_CHECKING:
-    from ..engine import Step
 
 DEFAULTS: dict[str, Any] = {
     "side": 10.0,

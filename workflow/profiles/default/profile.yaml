@@ -7,7 +7,7 @@
 cores: 2
 # Drop the "code" rerun trigger: it compares script mtimes only and reruns everything after a
 # fresh clone. Code changes still rerun what they affect: each rule's code fingerprint (the
-# swarmcore functions it runs and its adapter script, swarmcore.store.CodeFingerprinter) is
+# swarmcore functions it runs and its adapter script, swarmcore.codeprint.CodeFingerprinter) is
 # part of its artefact's key and path and is passed as a param.
 rerun-triggers: [mtime, params, input, software-env]
 # A failed cell must not stop the other, independent cells of a long sweep.

@@ -1,0 +1,153 @@
+"""The provenance record written beside every artefact: what made it and where.
+
+Rule, key, parameters, seeds, code fingerprints, git commit, package versions, input and
+output checksums, wall time, and the host with its CPU (and, for jobs that used torch, the
+kernel branch torch took); docs/store.md lists the fields.
+"""
+
+from __future__ import annotations
+
+import getpass
+import importlib.metadata as metadata
+import json
+import os
+import platform
+import socket
+import subprocess
+import sys
+from collections.abc import Iterable, Mapping
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+from .codeprint import code_fingerprint
+from .io import write_json
+from .store import canonical_json, sha256_file
+
+#: Packages whose versions every provenance record lists.
+PROVENANCE_PACKAGES = (
+    "swarmcore",
+    "numpy",
+    "numba",
+    "pandas",
+    "scipy",
+    "torch",
+    "matplotlib",
+    "seaborn",
+    "snakemake",
+    "jsonschema",
+    "PyYAML",
+    "papermill",
+)
+
+
+def package_versions(names: Iterable[str] = PROVENANCE_PACKAGES) -> dict[str, str | None]:
+    out: dict[str, str | None] = {}
+    for n in names:
+        try:
+            out[n] = metadata.version(n)
+        except metadata.PackageNotFoundError:
+            out[n] = None
+    return out
+
+
+def git_state(cwd: str | os.PathLike = ".") -> dict[str, Any]:
+    """``{"commit": sha or None, "dirty": bool or None}``; no git or no repository is fine."""
+
+    def git(*args: str) -> str | None:
+        try:
+            r = subprocess.run(["git", *args], cwd=cwd, capture_output=True, text=True, timeout=20)
+        except (OSError, subprocess.SubprocessError):
+            return None
+        return r.stdout.strip() if r.returncode == 0 else None
+
+    commit = git("rev-parse", "HEAD")
+    status = git("status", "--porcelain", "--untracked-files=no") if commit else None
+    return {"commit": commit, "dirty": None if status is None else bool(status)}
+
+
+def _checksums(paths: Iterable[str | os.PathLike]) -> dict[str, str]:
+    return {str(p): sha256_file(p) for p in sorted(map(str, paths)) if Path(p).is_file()}
+
+
+def provenance_record(
+    *,
+    rule: str,
+    key: str,
+    params: Mapping[str, Any],
+    seeds: Mapping[str, Any],
+    code: str,
+    inputs: Iterable[str | os.PathLike],
+    outputs: Iterable[str | os.PathLike],
+    started: datetime,
+    wall_seconds: float,
+    threads: int | None = None,
+    cwd: str | os.PathLike = ".",
+) -> dict[str, Any]:
+    """Everything a reviewer needs to see where an artefact comes from (docs/design.md §7)."""
+    try:
+        user = getpass.getuser()
+    except (KeyError, OSError):  # pragma: no cover - no passwd entry in some containers
+        user = None
+    return {
+        "rule": rule,
+        "key": key,
+        "params": json.loads(canonical_json(params)),
+        "seeds": json.loads(canonical_json(seeds)),
+        "code": {"stage_fingerprint": code, "swarmcore_fingerprint": code_fingerprint()},
+        "git": git_state(cwd),
+        "packages": package_versions(),
+        "python": platform.python_version(),
+        "inputs": _checksums(inputs),
+        "outputs": _checksums(outputs),
+        "started_utc": started.astimezone(UTC).isoformat(timespec="seconds"),
+        "wall_seconds": round(wall_seconds, 3),
+        "threads": threads,
+        "host": {
+            "name": socket.gethostname(),
+            "platform": platform.platform(),
+            "cpus": os.cpu_count(),
+            "cpu": cpu_model(),
+            "user": user,
+            **_torch_cpu(),
+        },
+    }
+
+
+def cpu_model(cpuinfo: str | os.PathLike = "/proc/cpuinfo") -> str | None:
+    """The processor's model name (Linux's /proc/cpuinfo; else ``platform.processor()``)."""
+    try:
+        with open(cpuinfo) as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or None
+
+
+def _torch_cpu() -> dict[str, Any]:
+    """Which instruction-set branch torch's CPU kernels took, where the job used torch.
+
+    torch's float32 results differ in their last bits between branches (ATen's AVX2 and
+    AVX-512 kernels, MKL's code paths), and the simulation amplifies them: a network trained,
+    or a learned cell run, on another branch gives other episodes. Read only if the job has
+    imported torch, so that the other jobs do not pay its import.
+    """
+    torch = sys.modules.get("torch")
+    if torch is None:
+        return {}
+    return {
+        "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "MKL_CBWR": os.environ.get("MKL_CBWR"),
+        "ATEN_CPU_CAPABILITY": os.environ.get("ATEN_CPU_CAPABILITY"),
+    }
+
+
+def write_provenance(path: str | os.PathLike, **record: Any) -> Path:
+    """Write :func:`provenance_record` (same keywords) to ``path`` atomically."""
+    return write_json(path, provenance_record(**record))
+
+
+def now() -> datetime:
+    return datetime.now(UTC)

@@ -1,0 +1,316 @@
+"""The plan a config gives: its artefacts, their keys, and the checks of config and code."""
+
+from __future__ import annotations
+
+import copy
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import REPO
+
+from swarmcore import errors, metrics
+from swarmcore.plan import Plan, plan, registry, stages
+from swarmcore.world import World
+
+
+def load_config(*names: str) -> dict:
+    """config.yaml updated by the given configs, as Snakemake merges --configfile."""
+
+    def merge(base: dict, new: dict) -> dict:
+        for k, v in new.items():
+            base[k] = (
+                merge(base.get(k, {}), v)
+                if isinstance(v, dict) and isinstance(base.get(k), dict)
+                else v
+            )
+        return base
+
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    for n in names:
+        cfg = merge(cfg, yaml.safe_load((REPO / "config" / n).read_text()) or {})
+    return cfg
+
+
+def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
+    cfg = load_config("smoke.yaml")
+    p = plan(cfg, repo=REPO)
+    # population 2 + obstacles 2 + targets 2 + collect 2, the (50, 10, 10) world thrice, per
+    # strategy; beyond the paper, the obstacle counts but 0 and 100 (the (50, 10, 10) world
+    # without and with Fig. 9's obstacles) and the pushes but the default (Fig. 9's cell); plus
+    # one Table-3 evaluation per network
+    networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
+    counts = set(cfg["sweeps"]["obstacle_count"]) - {0, cfg["obstacles"]}
+    pushes = set(cfg["sweeps"]["obstacle_push"]) - {World().obstacle_push}
+    looks = set(cfg["sweeps"]["obstacle_lookahead"]) - {World().obstacle_lookahead}
+    assert len(pushes) == len(cfg["sweeps"]["obstacle_push"]) - 1 and len(looks) == 2
+    assert (
+        len(p.store.keys("cell"))
+        == (6 + len(counts) + len(pushes) + len(looks)) * len(cfg["strategies"]) + networks
+    )
+    assert len(p.store.keys("train")) == networks
+    paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
+                    "fig9_effect"}  # fmt: skip
+    beyond = {t for n in registry.BEYOND_TARGETS for t in (n, f"{n}_effect")}
+    assert "obstacle_push_effect" in beyond and "obstacle_lookahead" in beyond
+    tables = paper_tables | beyond
+    assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
+    with_rnse = plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
+    paper_sweeps = [s for s in registry.SWEEPS if s not in registry.BEYOND_SWEEPS]
+    assert set(with_rnse.tables) == tables | {f"wilcoxon_{s}" for s in paper_sweeps}
+    assert "results/tables/wilcoxon_population.csv" in with_rnse.files("table4")
+    assert "results/tables/table3.csv" in p.files("all")
+    assert p.files("report") == ["results/report/index.html"]
+    assert "results/tables/table4.md" in p.files("table4")
+    assert all(f.startswith("results/") for f in p.files("all"))
+    assert {"results/tables/fig9_effect.csv", "results/tables/fig9_effect.md"} <= set(
+        p.files("fig9")
+    )
+    # the targets beyond the paper are built when named, not by `all`
+    for target in registry.BEYOND_TARGETS:
+        extra = p.files(target)
+        assert f"results/figures/{target}.png" in extra
+        assert f"results/tables/{target}_effect.md" in extra
+        assert not set(extra) & set(p.files("all"))
+    # the report reads every published table and figure of `all`
+    report = p.report.inputs
+    assert {o.artefact.key for o in report["tables"]} == {
+        a.key for n, a in p.tables.items() if n not in beyond
+    }
+    assert {o.artefact.key for o in report["figures"]} == {
+        a.key for n, a in p.figures.items() if n not in registry.BEYOND_TARGETS
+    }
+    again = plan(load_config("smoke.yaml"), repo=REPO)
+    assert [a.key for a in again.store] == [a.key for a in p.store]
+
+
+@pytest.mark.parametrize("sweep", ["obstacle_push", "obstacle_lookahead"])
+def test_rule_sweeps_share_fig9s_cell_and_pair_with_table4s(sweep):
+    cfg = load_config("smoke.yaml")
+    p = plan(cfg, repo=REPO)
+    default = getattr(World(), sweep)
+    cells = p.tables[sweep].inputs["cells"]
+    fig9 = {c.key for c in p.tables["fig9"].inputs["cells"]}
+    table4 = {c.key for c in p.tables["table4"].inputs["cells"]}
+    for c in cells:
+        w = c.params["world"]
+        assert w["robots"] == cfg["defaults"]["robots"] and w["obstacles"] == cfg["obstacles"]
+        # the default is written nowhere: that cell is Fig. 9's at 50 robots
+        assert (sweep in w) == (c.key not in fig9)
+        assert set(w) - {sweep} == set(p.store.get("cell", next(iter(fig9))).params["world"])
+        assert metrics.setting_value(w, sweep) in cfg["sweeps"][sweep]
+    assert sum(c.key in fig9 for c in cells) == len(cfg["strategies"])
+    assert {type(metrics.setting_value(c.params["world"], sweep)) for c in cells} == {float}
+    # each cell's twin without obstacles is Table 4's cell, not one with the field and no
+    # obstacles
+    paired = p.tables[f"{sweep}_effect"].inputs["cells"]
+    free = [c for c in paired if c.params["world"]["obstacles"] == 0]
+    assert len(free) == len(cfg["strategies"]) and {c.key for c in free} <= table4
+    assert all(sweep not in c.params["world"] for c in free)
+    fig = p.figures[sweep].params
+    assert fig["mark"] == default and fig["mark_label"] == "our default"
+    assert p.figures["obstacle_count"].params["mark"] == cfg["obstacles"]
+
+
+def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
+    cfg = load_config()
+    p = plan(cfg, repo=REPO)
+    cells = [p.store.get("cell", k).params for k in p.store.keys("cell")]
+    assert all(c["maps"] * c["runs_per_map"] == 1000 for c in cells)
+    assert cfg["sweeps"]["population"] == list(range(25, 201, 25))
+    assert cfg["sweeps"]["targets"] == cfg["sweeps"]["collect"] == [1, 5, 10, 15, 20, 30, 40, 50]
+    # per strategy: 8 populations x 2 environments + 8 target counts + 8 collection times
+    # - 2 shared cells, + 4 obstacle counts beyond the paper (its 0 and 100 are shared) + 4
+    # pushes (the default 1.5 is Fig. 9's) + 2 look-aheads (the default 1 is Fig. 9's); and one
+    # evaluation (strategy mlp) per trained network
+    sweep_cells = [c for c in cells if c["strategy"] != "mlp"]
+    assert cfg["sweeps"]["obstacle_count"] == [0, 100, 300, 1000, 3000, 10000]
+    assert cfg["sweeps"]["obstacle_push"] == [0.5, 1.5, 3, 5, 10]
+    assert cfg["sweeps"]["obstacle_lookahead"] == [1, 2, 4]
+    assert len(sweep_cells) == len(cfg["strategies"]) * (8 * 4 - 2 + 4 + 4 + 2)
+    assert {c["strategy"] for c in sweep_cells} == set(cfg["strategies"])
+    networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
+    # docs/design.md §6: at least 2 a type
+    assert len(cells) - len(sweep_cells) == networks >= 2 * 4
+    paper = load_config("paper.yaml")
+    assert paper["train"]["networks"] == 10 and paper["train"]["config"]["max_steps"] == 10**6
+    assert paper["table3"]["maps"] * paper["table3"]["runs_per_map"] == 3000
+    assert {k: v for k, v in paper.items() if k not in ("train", "table3", "evolve")} == {
+        k: v for k, v in cfg.items() if k not in ("train", "table3", "evolve")
+    }  # the sweeps' scale is the paper's by default
+
+
+def test_plan_changes_only_what_a_key_reaches():
+    cfg = load_config("smoke.yaml")
+    base = plan(cfg, repo=REPO)
+    pop = copy.deepcopy(cfg)
+    pop["sweeps"]["population"] = [50, 75]
+    changed = plan(pop, repo=REPO)
+    for name in ("table4", "fig9", "fig9_effect"):
+        assert changed.tables[name].key != base.tables[name].key
+    for name in ("table5", "table6", "fig12", "fig15"):
+        assert changed.tables[name].key == base.tables[name].key
+    for name in ("fig2", "fig8", "fig10", "fig15"):
+        assert changed.figures[name].key == base.figures[name].key
+    counts = copy.deepcopy(cfg)
+    counts["sweeps"]["obstacle_count"] = [0, 100, 500]
+    beyond = plan(counts, repo=REPO)
+    for name in ("obstacle_count", "obstacle_count_effect"):
+        assert beyond.tables[name].key != base.tables[name].key
+    assert beyond.report.key == base.report.key  # not in the report, nor in `all`
+    assert beyond.tables["fig9_effect"].key == base.tables["fig9_effect"].key
+    pushes = copy.deepcopy(cfg)
+    pushes["sweeps"]["obstacle_push"] = [1.5, 2.5]
+    other = plan(pushes, repo=REPO)
+    for name in ("obstacle_push", "obstacle_push_effect"):
+        assert other.tables[name].key != base.tables[name].key
+    assert other.report.key == base.report.key
+    assert other.tables["obstacle_count_effect"].key == base.tables["obstacle_count_effect"].key
+    workers = dict(cfg, workers=7)
+    assert [a.key for a in plan(workers, repo=REPO).store] == [a.key for a in base.store]
+
+
+def _copy_checkout(dst: Path) -> Path:
+    """The files a plan reads: the code, the adapters, the notebook, the paper's values."""
+    for sub in ("src/swarmcore", "workflow/scripts", "workflow/notebooks", "config/paper_values"):
+        shutil.copytree(REPO / sub, dst / sub, ignore=shutil.ignore_patterns("__pycache__"))
+    shutil.copy(REPO / "README.md", dst / "README.md")
+    return dst
+
+
+def _keys(p: Plan) -> dict[str, dict[str, str]]:
+    """Per rule: what each artefact is (its strategy or params) -> its key."""
+    out: dict[str, dict[str, str]] = {}
+    for a in p.store:
+        what = json.dumps(a.params, sort_keys=True)
+        out.setdefault(a.rule, {})[what] = a.key
+    return out
+
+
+def test_an_edit_to_one_strategy_reruns_only_what_runs_it(tmp_path):
+    cfg = load_config("smoke.yaml")
+    cfg["strategies"] = ["pfsms", "rpso", "tfs", "rns", "rnse"]
+    base = _keys(plan(cfg, repo=REPO))
+
+    def edited(name: str, path: str, old: str, new: str) -> dict[str, dict[str, str]]:
+        root = _copy_checkout(tmp_path / name)
+        f = root / path
+        assert old in f.read_text()
+        f.write_text(f.read_text().replace(old, new, 1))
+        return _keys(plan(cfg, repo=root))
+
+    def cells_changed(keys: dict[str, dict[str, str]]) -> set[str]:
+        return {
+            json.loads(what)["strategy"]
+            for what, key in keys["cell"].items()
+            if base["cell"].get(what) != key
+        }
+
+    rpso = edited("rpso", "src/swarmcore/strategies/rpso.py", 'float(p["c3"])',
+                  'float(p["c3"]) + 0.0')  # fmt: skip
+    assert cells_changed(rpso) == {"rpso"}
+    for rule in ("dataset", "train", "evolve"):
+        assert rpso[rule] == base[rule], rule
+    # the network's inference reruns the learned strategies' cells and the evolution only
+    nets = edited("nets", "src/swarmcore/nets.py", "def decide(self", "def decide(self, *_a")
+    assert cells_changed(nets) == {"mlp", "rns", "rnse"}
+    assert nets["dataset"] == base["dataset"] and nets["train"] == base["train"]
+    assert nets["evolve"] != base["evolve"]
+    # the target strategy reruns its data set, so every training and everything after them
+    pfsms = edited("pfsms", "src/swarmcore/strategies/pfsms.py", "pd = 0.0 if", "pd = 0.0 + 0.0 if")
+    assert pfsms["dataset"] != base["dataset"]
+    assert all(pfsms["train"][w] != k for w, k in base["train"].items())
+    assert cells_changed(pfsms) == {"pfsms", "mlp", "rns", "rnse"}
+
+
+def test_plan_rejects_unknown_strategies_and_parameters():
+    cfg = load_config("smoke.yaml")
+    with pytest.raises(errors.ConfigError, match="strategies: 'nosuch'"):
+        plan(dict(cfg, strategies=["nosuch"]), repo=REPO)
+    with pytest.raises(errors.ConfigError, match="strategy_params: .*'bogus'"):
+        plan(dict(cfg, strategy_params={"pfsms": {"bogus": 1}}), repo=REPO)
+    with pytest.raises(errors.ConfigError, match="not in strategies"):
+        plan(dict(cfg, strategy_params={"rpso": {"w": 1.0}}), repo=REPO)
+
+
+def test_learned_strategies_read_the_networks_of_their_stage():
+    cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse"])
+    p = plan(cfg, repo=REPO)
+    cells = [p.store.get("cell", k) for k in p.store.keys("cell")]
+    (rns_select,) = [p.store.get("select", k) for k in p.store.keys("select")]
+    evolves = [p.store.get("evolve", k) for k in p.store.keys("evolve")]
+    gfwa = next(a for a in evolves if a.params["optimiser"] == cfg["evolve"]["optimisers"][0])
+    for c in cells:
+        weights = c.inputs.get("weights")
+        if c.params["strategy"] == "rns":
+            assert weights is rns_select
+        elif c.params["strategy"] == "rnse":
+            assert weights is gfwa
+        elif c.params["strategy"] == "mlp":  # Table 3: one cell per trained network
+            assert weights.rule == "train"
+        else:
+            assert weights is None
+    # RNS is chosen among the ReLU_NoSAE networks only, by their simulations
+    assert {a.params["net_type"] for a in rns_select.inputs["weights"]} == {"ReLU_NoSAE"}
+    assert all(c.params["strategy"] == "mlp" for c in rns_select.inputs["cells"])
+
+
+def test_learning_config_errors_name_the_key():
+    cfg = load_config("smoke.yaml")
+    with pytest.raises(errors.ConfigError, match="dataset.seed"):
+        plan(dict(cfg, dataset={**cfg["dataset"], "seed": cfg["seed"]}), repo=REPO)
+    bad_fit = {**cfg["evolve"], "fitness": {**cfg["evolve"]["fitness"], "seed": cfg["seed"]}}
+    with pytest.raises(errors.ConfigError, match="evolve.fitness.seed"):
+        plan(dict(cfg, evolve=bad_fit), repo=REPO)
+    bad_train = {**cfg["train"], "config": {"max_stepz": 5}}
+    with pytest.raises(errors.ConfigError, match="train.config: .*'max_stepz'"):
+        plan(dict(cfg, train=bad_train), repo=REPO)
+    with pytest.raises(errors.ConfigError, match="select: 'SeLU_SAE'"):
+        plan(
+            dict(cfg, train={**cfg["train"], "types": ["ReLU_NoSAE"]}, select="SeLU_SAE"),
+            repo=REPO,
+        )
+    with pytest.raises(errors.ConfigError, match="'rnse' takes no parameters"):
+        plan(
+            dict(cfg, strategies=["pfsms", "rnse"], strategy_params={"rnse": {"chunk": 8}}),
+            repo=REPO,
+        )
+
+
+def test_a_job_refuses_to_run_code_other_than_its_key_names(tmp_path):
+    shutil.copytree(
+        REPO / "src/swarmcore",
+        tmp_path / "src/swarmcore",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
+    shutil.copytree(
+        REPO / "workflow/scripts",
+        tmp_path / "workflow/scripts",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
+    planned = stages.stage_fingerprints(tmp_path)["sweep_table"]
+    stages.check_code("sweep_table", planned, tmp_path, "since planning")
+    f = tmp_path / "src/swarmcore/metrics.py"
+    f.write_text(f.read_text().replace('"censored": int(', '"censored": 0 + int(', 1))
+    with pytest.raises(errors.CodeChangedError, match="rule sweep_table changed since planning"):
+        stages.check_code("sweep_table", planned, tmp_path, "since planning")
+    # a cell checks the code of its own strategy: an edit to another one does not stop it
+    rpso = {"strategy": "rpso"}
+    planned = stages.stage_fingerprints(tmp_path, ["cell/rpso"])["cell/rpso"]
+    stages.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    f = tmp_path / "src/swarmcore/strategies/tfs.py"
+    f.write_text(
+        f.read_text().replace("class TFS(Strategy):", "class TFS(Strategy):\n    x = 1", 1)
+    )
+    stages.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    f = tmp_path / "src/swarmcore/strategies/pso.py"
+    f.write_text(f.read_text() + "\nSLOT_EXTRA = 14\n")
+    with pytest.raises(errors.CodeChangedError, match="rule cell changed"):
+        stages.check_code("cell", planned, tmp_path, "since planning", spec=rpso)
+    with pytest.raises(errors.ConfigError, match="names no strategy"):
+        stages.check_code("cell", planned, tmp_path, "since planning")
+    for bad in ("cell/nosuch", "train/rpso"):
+        with pytest.raises(errors.ConfigError, match="is not a strategy or"):
+            stages.stage_fingerprints(tmp_path, [bad])

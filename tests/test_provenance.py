@@ -1,0 +1,84 @@
+"""The provenance record every artefact is written with."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from swarmcore import provenance, store
+
+
+def test_provenance_record_has_every_field_and_tolerates_no_git(tmp_path):
+    inp = tmp_path / "in.csv"
+    inp.write_text("x\n1\n")
+    out = tmp_path / "out.csv"
+    out.write_text("y\n2\n")
+    path = provenance.write_provenance(
+        tmp_path / "provenance.json",
+        rule="cell",
+        key="k" * 64,
+        params={"b": 1, "a": 2},
+        seeds={"seed": 0},
+        code="c",
+        inputs=[inp],
+        outputs=[out],
+        started=provenance.now(),
+        wall_seconds=1.23456,
+        threads=2,
+        cwd=tmp_path,
+    )
+    rec = json.loads(path.read_text())
+    for field in (
+        "rule",
+        "key",
+        "params",
+        "seeds",
+        "code",
+        "git",
+        "packages",
+        "inputs",
+        "outputs",
+        "wall_seconds",
+        "host",
+        "started_utc",
+        "python",
+        "threads",
+    ):
+        assert field in rec, field
+    assert rec["git"] == {"commit": None, "dirty": None}
+    assert rec["inputs"] == {str(inp): store.sha256_file(inp)}
+    assert rec["code"]["swarmcore_fingerprint"] and rec["code"]["stage_fingerprint"] == "c"
+    assert rec["packages"]["numpy"] and rec["wall_seconds"] == 1.235
+
+
+def _record(tmp_path: Path) -> dict:
+    return provenance.provenance_record(
+        rule="train", key="k", params={}, seeds={}, code="c", inputs=[], outputs=[],
+        started=provenance.now(), wall_seconds=0.0, cwd=tmp_path,
+    )  # fmt: skip
+
+
+def test_provenance_names_the_cpu_and_torchs_kernel_branch_only_where_torch_ran(
+    tmp_path, monkeypatch
+):
+    # torch's float32 bits depend on the instruction-set branch its kernels take, so a record
+    # of a job that used torch says which; a job that did not import torch does not pay for it.
+    import sys
+
+    import torch
+
+    monkeypatch.setenv("MKL_CBWR", "COMPATIBLE")
+    host = _record(tmp_path)["host"]
+    assert host["cpu"] == provenance.cpu_model()
+    assert host["torch_cpu_capability"] == torch.backends.cpu.get_cpu_capability()
+    assert host["MKL_CBWR"] == "COMPATIBLE" and "ATEN_CPU_CAPABILITY" in host
+    monkeypatch.delitem(sys.modules, "torch")
+    assert "torch_cpu_capability" not in _record(tmp_path)["host"]
+
+
+def test_cpu_model_reads_cpuinfo_and_falls_back_to_the_platform(tmp_path, monkeypatch):
+    info = tmp_path / "cpuinfo"
+    info.write_text("processor\t: 0\nvendor_id\t: X\nmodel name\t: Some CPU @ 2.0GHz\n")
+    assert provenance.cpu_model(info) == "Some CPU @ 2.0GHz"
+    monkeypatch.setattr(provenance.platform, "processor", lambda: "x86_64")
+    assert provenance.cpu_model(tmp_path / "missing") == "x86_64"
