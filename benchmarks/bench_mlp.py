@@ -23,7 +23,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from swarmcore.bench import bench_mlp as benchmark
+from swarmcore.bench import bench_mlp
 from swarmcore.engine import Episodes, run_batch, warm_up
 from swarmcore.strategies import make
 from swarmcore.world import World
@@ -93,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         if weights is None:
             weights = Path(tmp) / "quick.pt"
             out["quick_network"] = quick_network(weights, a.train_samples, a.train_steps)
-        out["benchmark"] = benchmark(
+        out["benchmark"] = bench_mlp(
             weights, maps=a.maps, runs_per_map=a.runs_per_map, workers=a.workers,
             chunk=a.chunk, repeats=a.repeats,
         )  # fmt: skip

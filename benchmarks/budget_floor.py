@@ -47,8 +47,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from swarmcore.bench import bare_forward as _bare_forward
-from swarmcore.bench import bench_strategy
+from swarmcore.bench import bare_forward, bench_strategy
 from swarmcore.nets import LAYERS, load_weights
 from swarmcore.plan import plan
 from swarmcore.plan.stages import code_stage
@@ -155,7 +154,7 @@ def _pair(fn, args: list[tuple], repeats: int) -> float:  # noqa: ANN001
 def measure_rates(weights_path: str, strategies: list[str], repeats: int) -> dict:
     w = load_weights(weights_path)
     rows = 1_000_000  # per process
-    fwd = _pair(_bare_forward, [(w, rows, 25_000, 2048)] * 2, repeats)
+    fwd = _pair(bare_forward, [(w, rows, 25_000, 2048)] * 2, repeats)
     steps = 400  # per process
     trn = _pair(_train_steps, [(steps, 0), (steps, 1)], repeats)
     sim = {}
