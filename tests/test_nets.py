@@ -208,7 +208,7 @@ def test_sigkilled_training_resumes_from_its_checkpoint(toy, tmp_path):
     cfg = dict(seed=4, max_steps=150, eval_every=10)
     ck, out = tmp_path / "ck.pt", tmp_path / "killed.pt"
     code = (
-        "from swarmcore.dataset import load_dataset\n"
+        "from swarmcore.data import load_dataset\n"
         "from swarmcore.nets import TrainConfig, train\n"
         "import time\n"
         f"train(load_dataset({str(data)!r}), TrainConfig(**{cfg!r}), out={str(out)!r}, "
