@@ -98,3 +98,70 @@ def test_render_gif_animates_one_episode_to_its_end(tmp_path, capsys):
     assert json.loads(capsys.readouterr().out.strip().splitlines()[-1])["mI"] == its
     assert main([*args, "--out", str(tmp_path / "x.png")]) == 2
     assert "as .gif" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args,field",
+    [
+        (["simulate", "--strategy", "pfsms", "--robot", "5"], "--robot"),  # no abbreviation
+        (["simulate", "--strategy", "pfsms", "--robots", "10001"], "robots"),
+        (["simulate", "--strategy", "pfsms", "--obstacles", "100001"], "obstacles"),
+        (["simulate", "--strategy", "pfsms", "--seed", str(2**32)], "seed"),
+        (["simulate", "--strategy", "pfsms", "--grid-spacing", "inf"], "grid-spacing"),
+        (["simulate", "--strategy", "pfsms", "--grid-spacing", "1e308"], "grid-spacing"),
+        (["render", "--every", "0"], "every"),
+        (["bench", "--repeats", "101"], "repeats"),
+    ],
+)
+def test_every_numeric_option_has_a_range(args, field, capsys):
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and field in err[0] and err[0].startswith("swarmcore: error:")
+
+
+def test_a_run_that_would_not_fit_in_memory_is_refused_up_front(capsys):
+    args = ["simulate", "--strategy", "pfsms", "--robots", "10000", "--maps", "100000",
+            "--runs-per-map", "1000"]  # fmt: skip
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "GiB" in err[0] and "episodes" in err[0]
+
+
+@pytest.mark.parametrize("command", ["simulate", "render", "gif"])
+@pytest.mark.parametrize("case", ["missing folder", "a folder", "suffix", "parent is a file"])
+def test_a_bad_output_path_is_one_line_before_any_work(command, case, tmp_path, capsys):
+    suffix = {"simulate": ".csv", "render": ".png", "gif": ".gif"}[command]
+    (tmp_path / "file").write_text("x")
+    out = {
+        "missing folder": tmp_path / "nowhere" / f"out{suffix}",
+        "a folder": tmp_path,
+        "suffix": tmp_path / "out.jpg",
+        "parent is a file": tmp_path / "file" / f"out{suffix}",
+    }[case]
+    args = {
+        "simulate": ["simulate", "--strategy", "pfsms", "--maps", "1", "--runs-per-map", "1"],
+        "render": ["render"],
+        "gif": ["render", "--gif"],
+    }[command]
+    before = sorted(tmp_path.rglob("*"))
+    assert main([*args, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--out" in err[0] and "Traceback" not in err[0]
+    assert sorted(tmp_path.rglob("*")) == before  # nothing written
+
+
+def test_outputs_get_the_mode_a_plain_open_gives(tmp_path, capsys):
+    import os
+
+    umask = os.umask(0o022)
+    try:
+        out = tmp_path / "runs.csv"
+        args = ["simulate", "--strategy", "pfsms", "--robots", "4", "--targets", "1", "--maps",
+                "1", "--runs-per-map", "1", "--workers", "1", "--out", str(out)]  # fmt: skip
+        assert main(args) == 0
+        png = tmp_path / "w.png"
+        assert main(["render", "--out", str(png)]) == 0
+    finally:
+        os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o644
+    assert png.stat().st_mode & 0o777 == 0o644

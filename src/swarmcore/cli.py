@@ -1,14 +1,21 @@
 """The command line: ``swarmcore simulate | render | bench`` (docs/design.md §8).
 
 Bad input ends with one line naming the field and what is allowed, exit status 2, and no
-partial output.
+partial output: every numeric option has a range, an output path is checked before any work
+(its folder exists and is writable, it is not a folder, its suffix is one the command
+writes), a run whose arrays would not fit in memory is refused up front, and options are
+never abbreviated (``--robot`` is not ``--robots``). Outputs get the mode a plain ``open``
+gives (0666 less the umask).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -26,16 +33,34 @@ class _Parser(argparse.ArgumentParser):
         raise UsageError(message)
 
 
-def _at_least(lo: int, field: str):
+#: The largest value each count option takes: far beyond the paper's scale (200 robots, 50
+#: targets, 40 x 25 episodes), small enough that a typo cannot ask for hours or terabytes.
+LIMITS = {
+    "robots": 10_000, "targets": 10_000, "collect": 10_000, "obstacles": 100_000,
+    "seed": 2**32 - 1, "maps": 100_000, "runs-per-map": 100_000, "max-iters": 1_000_000,
+    "workers": 256, "map": 2**31 - 1, "run": 2**31 - 1, "every": 10_000, "repeats": 100,
+}  # fmt: skip
+#: Output suffixes per command.
+SUFFIXES = {"simulate": (".csv",), "render": (".png", ".pdf"), "gif": (".gif",)}
+#: Bytes per robot of one live episode in the engine's arrays (features, positions,
+#: velocities, states, memory, outputs; measured from the arrays' dtypes), times a margin.
+BYTES_PER_ROBOT = 2 * (30 * 8 + 40 * 8)
+
+
+def _int_in(lo: int, field: str):
+    hi = LIMITS[field]
+
     def parse(text: str) -> int:
         try:
             v = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(
-                f"{field} must be an integer >= {lo}, got {text!r}"
+                f"{field} must be an integer from {lo} to {hi}, got {text!r}"
             ) from None
-        if v < lo:
-            raise argparse.ArgumentTypeError(f"{field} must be an integer >= {lo}, got {v}")
+        if not lo <= v <= hi:
+            raise argparse.ArgumentTypeError(
+                f"{field} must be an integer from {lo} to {hi}, got {v}"
+            )
         return v
 
     return parse
@@ -46,72 +71,120 @@ def _spacing(text: str) -> float:
         v = float(text)
     except ValueError:
         v = float("nan")
-    if not v >= 0:  # also NaN
-        raise argparse.ArgumentTypeError(f"grid-spacing must be a number >= 0, got {text!r}")
+    if not 0 <= v <= 1000:  # also NaN and inf; 1000 is the map's side
+        raise argparse.ArgumentTypeError(
+            f"grid-spacing must be a number from 0 to 1000 (the map's side), got {text!r}"
+        )
     return v
+
+
+def _output(path: Path | None, suffixes: tuple[str, ...]) -> None:
+    """Refuse an output path that cannot be written, before any work is done."""
+    if path is None:
+        return
+    if path.suffix.lower() not in suffixes:
+        raise UsageError(f"--out {path}: the suffix must be {' or '.join(suffixes)}")
+    if path.is_dir():
+        raise UsageError(f"--out {path}: is a folder, not a file")
+    parent = path.parent
+    if not parent.is_dir():
+        what = "is not a folder" if parent.exists() else "does not exist"
+        raise UsageError(f"--out {path}: {parent} {what}")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"--out {path}: the folder {parent} is not writable")
+    if path.exists() and not os.access(path, os.W_OK):
+        raise UsageError(f"--out {path}: the file is not writable")
+
+
+def _readable_mode(path: Path) -> None:
+    """Give an output the mode a plain ``open`` would (it was written to a private temporary
+    file first, :func:`swarmcore.io.atomic_write`)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
+def _fits_in_memory(robots: int, episodes: int, workers: int) -> None:
+    """Refuse a run whose live arrays would not fit in this machine's memory."""
+    per_worker = math.ceil(episodes / max(1, min(workers, episodes)))
+    need = robots * per_worker * BYTES_PER_ROBOT * min(workers, episodes)
+    try:
+        have = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError):  # pragma: no cover - not on Linux
+        return
+    if need > have / 2:
+        raise UsageError(
+            f"{robots} robots in {episodes} episodes (maps x runs-per-map) need about "
+            f"{need / 2**30:.3g} GiB, more than half of this machine's {have / 2**30:.1f} GiB: "
+            "run fewer episodes at a time"
+        )
 
 
 def _world_args(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--robots", type=_at_least(1, "robots"), default=50, help="population N (default 50)"
+        "--robots", type=_int_in(1, "robots"), default=50, help="population N (default 50)"
     )
     p.add_argument(
-        "--targets", type=_at_least(1, "targets"), default=10, help="targets M (default 10)"
+        "--targets", type=_int_in(1, "targets"), default=10, help="targets M (default 10)"
     )
     p.add_argument(
-        "--collect", type=_at_least(1, "collect"), default=10, help="work units a target needs"
+        "--collect", type=_int_in(1, "collect"), default=10, help="work units a target needs"
     )
     p.add_argument(
-        "--obstacles", type=_at_least(0, "obstacles"), default=0, help="1 x 1 obstacle cells"
+        "--obstacles", type=_int_in(0, "obstacles"), default=0, help="1 x 1 obstacle cells"
     )
     p.add_argument(
         "--grid-spacing", type=_spacing, default=None,
         help="spacing of the start grid (default: swarmcore.world.World's)",
     )  # fmt: skip
-    p.add_argument(
-        "--seed", type=_at_least(0, "seed"), default=0, help="base seed of maps and runs"
-    )
+    p.add_argument("--seed", type=_int_in(0, "seed"), default=0, help="base seed of maps and runs")
 
 
 def build_parser() -> argparse.ArgumentParser:
     from .strategies import names
 
-    parser = _Parser(prog="swarmcore", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="swarmcore", description=__doc__.splitlines()[0], allow_abbrev=False)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
-    sim = sub.add_parser("simulate", help="run episodes of one strategy; last line: JSON summary")
+    sim = sub.add_parser(
+        "simulate", allow_abbrev=False, help="run episodes of one strategy; last line: JSON summary"
+    )
     sim.add_argument(
         "--strategy", required=True, choices=names(), metavar="{" + ",".join(names()) + "}"
     )
     sim.add_argument("--weights", type=Path, default=None, help="network weights (strategy mlp)")
     _world_args(sim)
-    sim.add_argument("--maps", type=_at_least(1, "maps"), default=40)
-    sim.add_argument("--runs-per-map", type=_at_least(1, "runs-per-map"), default=25)
-    sim.add_argument("--max-iters", type=_at_least(1, "max-iters"), default=3000)
-    sim.add_argument("--workers", type=_at_least(1, "workers"), default=2)
+    sim.add_argument("--maps", type=_int_in(1, "maps"), default=40)
+    sim.add_argument("--runs-per-map", type=_int_in(1, "runs-per-map"), default=25)
+    sim.add_argument("--max-iters", type=_int_in(1, "max-iters"), default=3000)
+    sim.add_argument("--workers", type=_int_in(1, "workers"), default=2)
     sim.add_argument("--out", type=Path, default=None, help="CSV with one row per episode")
 
-    ren = sub.add_parser("render", help="draw a world like the paper's Fig. 2 / Fig. 8")
+    ren = sub.add_parser(
+        "render", allow_abbrev=False, help="draw a world like the paper's Fig. 2 / Fig. 8"
+    )
     _world_args(ren)
-    ren.add_argument("--map", type=_at_least(0, "map"), default=0, help="map index under the seed")
+    ren.add_argument("--map", type=_int_in(0, "map"), default=0, help="map index under the seed")
     ren.add_argument("--out", type=Path, default=None, help="PNG or PDF (GIF with --gif) to write")
     ren.add_argument("--gif", action="store_true", help="animate one episode of --strategy instead")
     ren.add_argument("--strategy", default="pfsms", help="strategy of the animated episode")
     ren.add_argument("--weights", default=None, help="network weights (strategy mlp)")
-    ren.add_argument("--run", type=_at_least(0, "run"), default=0, help="run index on the map")
+    ren.add_argument("--run", type=_int_in(0, "run"), default=0, help="run index on the map")
     ren.add_argument(
-        "--every", type=_at_least(1, "every"), default=2, help="draw every k-th iteration"
+        "--every", type=_int_in(1, "every"), default=2, help="draw every k-th iteration"
     )
 
-    ben = sub.add_parser("bench", help="throughput in robot-steps per second, as JSON")
+    ben = sub.add_parser(
+        "bench", allow_abbrev=False, help="throughput in robot-steps per second, as JSON"
+    )
     ben.add_argument(
         "--strategies", default=None, help="comma-separated (default: all hand-written)"
     )
-    ben.add_argument("--robots", type=_at_least(1, "robots"), default=50)
-    ben.add_argument("--maps", type=_at_least(1, "maps"), default=40)
-    ben.add_argument("--runs-per-map", type=_at_least(1, "runs-per-map"), default=25)
-    ben.add_argument("--workers", type=_at_least(1, "workers"), default=2)
-    ben.add_argument("--repeats", type=_at_least(1, "repeats"), default=3)
+    ben.add_argument("--robots", type=_int_in(1, "robots"), default=50)
+    ben.add_argument("--maps", type=_int_in(1, "maps"), default=40)
+    ben.add_argument("--runs-per-map", type=_int_in(1, "runs-per-map"), default=25)
+    ben.add_argument("--workers", type=_int_in(1, "workers"), default=2)
+    ben.add_argument("--repeats", type=_int_in(1, "repeats"), default=3)
     return parser
 
 
@@ -122,6 +195,8 @@ def _simulate(a: argparse.Namespace) -> None:
         raise UsageError("--weights is required for strategy mlp (a network weights file)")
     if a.strategy != "mlp" and a.weights is not None:
         raise UsageError(f"--weights applies to strategy mlp only, not {a.strategy}")
+    _output(a.out, SUFFIXES["simulate"])
+    _fits_in_memory(a.robots, a.maps * a.runs_per_map, a.workers)
     res = simulate(
         a.strategy, world=_world(a, max_iters=a.max_iters), maps=a.maps,
         runs_per_map=a.runs_per_map, seed=a.seed, workers=a.workers, weights=a.weights,
@@ -138,6 +213,7 @@ def _simulate(a: argparse.Namespace) -> None:
             }
         )
         atomic_write(a.out, lambda p: df.to_csv(p, index=False))
+        _readable_mode(a.out)
     print(json.dumps(res.summary()))
 
 
@@ -159,7 +235,9 @@ def _render(a: argparse.Namespace) -> None:
         if a.weights is not None or a.strategy != "pfsms":
             raise UsageError("--strategy and --weights apply to --gif only")
         out = a.out or Path("world.png")
+        _output(out, SUFFIXES["render"])
         render_world(world, seed=a.seed, map_index=a.map, out=out)
+        _readable_mode(out)
         info = {"out": str(out), "robots": a.robots, "targets": a.targets, "obstacles": a.obstacles}
         print(json.dumps(info))
         return
@@ -170,11 +248,13 @@ def _render(a: argparse.Namespace) -> None:
     out = a.out or Path("episode.gif")
     if out.suffix.lower() != ".gif":
         raise UsageError(f"--out {out}: an animation is written as .gif")
+    _output(out, SUFFIXES["gif"])
     params = {"weights": a.weights} if a.weights is not None else {}
     its = render_episode(
         world, make(a.strategy, **params), out, seed=a.seed, map_index=a.map, run=a.run,
         every=a.every,
     )  # fmt: skip
+    _readable_mode(out)
     print(json.dumps({"out": str(out), "strategy": a.strategy, "iterations": its}))
 
 
@@ -198,7 +278,9 @@ def main(argv: list[str] | None = None) -> int:
 
     try:
         args = build_parser().parse_args(argv)
-        {"simulate": _simulate, "render": _render, "bench": _bench}[args.command](args)
+        with warnings.catch_warnings():  # torch's, around a weights file's one-line error
+            warnings.simplefilter("ignore")
+            {"simulate": _simulate, "render": _render, "bench": _bench}[args.command](args)
     except (UsageError, ParameterError, UnknownStrategyError, FileNotFoundError) as exc:
         print(f"swarmcore: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
