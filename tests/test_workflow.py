@@ -142,12 +142,27 @@ def built(tmp_path_factory) -> dict:
             ["--config", "strategies=[pfsms,nosuch]"],
             r"strategies: 'nosuch' is not a swarmcore strategy",
         ),
+        (["--config", "grid_spacing=nan"], r"grid_spacing: nan is not a finite number"),
     ],
 )
 def test_config_errors_stop_before_any_job(fresh, args, message):
     r = smk(fresh, "-n", "all", *args)
     assert r.returncode != 0
     assert re.search(message, output(r)), output(r)[-2000:]
+    assert not (fresh / "results").exists()
+
+
+def test_a_bad_file_of_the_papers_values_stops_the_parse_in_one_line(fresh):
+    table = fresh / "config/paper_values/table4.csv"
+    original = table.read_text()
+    try:
+        table.write_text(original + original.splitlines()[1] + "\n")  # a duplicated row
+        r = smk(fresh, "-n", "all")
+    finally:
+        table.write_text(original)
+    assert r.returncode != 0
+    assert "config/paper_values/table4.csv, line 58: rpso at population 25 again" in output(r)
+    assert "Traceback" not in output(r)
     assert not (fresh / "results").exists()
 
 

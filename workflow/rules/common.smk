@@ -6,25 +6,25 @@ import sys
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import validate
 
-# 1. The schema: a misspelled key or an out-of-range value stops here, before any job runs.
-validate(config, "../schemas/config.schema.yaml")
-
-# 2. This checkout's swarmcore (not whichever one is installed): the keys are fingerprints of
+# 1. This checkout's swarmcore (not whichever one is installed): the keys are fingerprints of
 #    the code in src/, and the adapter scripts import the same src/ (workflow/scripts/_stage.py).
 REPO = Path(workflow.basedir)
 sys.path.insert(0, str(REPO / "src"))
 
 from swarmcore.errors import ConfigError  # noqa: E402
 from swarmcore.plan import TARGETS, plan  # noqa: E402
+from swarmcore.plan.checks import check_config  # noqa: E402
 from swarmcore.plan.stages import STAGES  # noqa: E402
 
-# 3. Every artefact the config asks for, keyed by hash (docs/store.md).
+# 2. The config against its schema (a misspelled key, a value out of its range, NaN or inf),
+#    then every artefact it asks for, keyed by hash (docs/store.md): a bad value or a bad file
+#    of the paper's values stops here, with one line naming it, before any job runs.
 try:
+    check_config(config, REPO / "workflow/schemas/config.schema.yaml")
     PLAN = plan(config, repo=REPO)
 except ConfigError as exc:
-    raise WorkflowError(f"config: {exc}") from None
+    raise WorkflowError(str(exc)) from None
 
 
 def artefact(rule_name, wildcards):

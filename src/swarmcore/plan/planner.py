@@ -25,7 +25,7 @@ from typing import Any
 from .. import store
 from ..metrics import TESTED, order, setting_value, without_obstacles
 from . import registry as reg
-from .checks import check_learning, check_strategies
+from .checks import PAPER_VALUES, check_learning, check_paper_values, check_strategies
 from .stages import STAGES, StageCode, code_stage
 
 
@@ -78,6 +78,7 @@ class Planner:
         self.code = StageCode(self.repo)
         self.strategies = check_strategies(config)
         check_learning(config)
+        check_paper_values(self.repo)
         self.store = store.Store()
         self.plan = Plan(store=self.store)
         self.seed = int(config["seed"])
@@ -116,7 +117,7 @@ class Planner:
 
     def paper(self, name: str) -> store.Source:
         """A file of the paper's values, ``config/paper_values/<name>``."""
-        return store.Source.of(Path("config/paper_values") / name, base=self.repo)
+        return store.Source.of(Path(PAPER_VALUES) / name, base=self.repo)
 
     def world(self, **over: Any) -> dict[str, Any]:
         """The sweeps' default world (50 robots, 10 targets, 10 collection times, no

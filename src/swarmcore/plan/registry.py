@@ -30,6 +30,7 @@ class Sweep:
     paper: str | None = None  # file under config/paper_values with the paper's numbers
     value_type: type = int  # of the settings in the config list
     config_list: str = ""  # the key under config["sweeps"] that lists them; default: name
+    paper_settings: tuple[int, ...] = ()  # the settings the paper prints a row for
 
     def __post_init__(self) -> None:
         if not self.config_list:
@@ -193,13 +194,31 @@ TARGETS: tuple[Target, ...] = (
         "table4",
         "Table 4: mI and dI with population 25-200 and 10 targets.",
         (SweepTable("table4", "population", "Table 4: population 25-200 (10 targets)", True),),
-        (Sweep("population", "robots", "population", "population size", paper="table4.csv"),),
+        (
+            Sweep(
+                "population",
+                "robots",
+                "population",
+                "population size",
+                paper="table4.csv",
+                paper_settings=tuple(range(25, 201, 25)),
+            ),
+        ),  # fmt: skip
     ),
     Target(
         "table5",
         "Table 5: mI and dI with 1-50 targets and 50 robots.",
         (SweepTable("table5", "targets", "Table 5: number of targets (50 robots)", True),),
-        (Sweep("targets", "targets", "targets", "number of targets", paper="table5.csv"),),
+        (
+            Sweep(
+                "targets",
+                "targets",
+                "targets",
+                "number of targets",
+                paper="table5.csv",
+                paper_settings=(1, 5, 10, 15, 20, 30, 40, 50),
+            ),
+        ),  # fmt: skip
     ),
     Target(
         "table6",
@@ -211,8 +230,13 @@ TARGETS: tuple[Target, ...] = (
         ),
         (
             Sweep(
-                "collect", "collect", "collect", "collection times of targets", paper="table6.csv"
-            ),
+                "collect",
+                "collect",
+                "collect",
+                "collection times of targets",
+                paper="table6.csv",
+                paper_settings=(1, 5, 10, 15, 20, 30, 40, 50),
+            ),  # fmt: skip
         ),
     ),
     Target(

@@ -1,0 +1,156 @@
+"""The workflow's inputs checked when it is parsed (swarmcore.plan.checks): the paper's
+values, file by file and line by line, with a message that names both."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+from conftest import REPO
+
+from swarmcore.errors import ConfigError
+from swarmcore.plan.checks import PAPER_VALUES, check_config, check_paper_values
+
+
+@pytest.fixture
+def values(tmp_path: Path) -> Path:
+    shutil.copytree(REPO / PAPER_VALUES, tmp_path / PAPER_VALUES)
+    return tmp_path
+
+
+def _edit(repo: Path, name: str, edit) -> None:
+    path = repo / PAPER_VALUES / name
+    lines = path.read_text().splitlines(keepends=True)
+    path.write_text("".join(edit(lines)))
+
+
+def test_the_published_values_pass():
+    check_paper_values(REPO)
+
+
+def _row(lines: list[str], start: str) -> int:
+    return next(i for i, line in enumerate(lines) if line.startswith(start))
+
+
+CASES = {
+    # a deleted row would leave blank paper columns in Table 4
+    "deleted row": (
+        "table4.csv",
+        lambda ls: [x for x in ls if not x.startswith("pfsms,population,100,")],
+        r"table4\.csv: no row for pfsms at population 100",
+    ),
+    # a duplicated row would duplicate a row of the published table
+    "duplicated row": (
+        "table5.csv",
+        lambda ls: ls + [ls[3]],
+        r"table5\.csv, line 58: rpso at targets 10 again \(first on line 4\)",
+    ),
+    "garbage": (
+        "table6.csv",
+        lambda ls: ["\x00\x01 not, a, csv\n", "@@@\n"],
+        r"table6\.csv, line 1: the header",
+    ),
+    "empty file": ("fig12.csv", lambda ls: [], r"fig12\.csv, line 1: the header must be"),
+    "renamed header": (
+        "table4.csv",
+        lambda ls: [ls[0].replace("mI", "mean_it"), *ls[1:]],
+        r"table4\.csv, line 1: the header must be strategy,setting,value,mI,dI",
+    ),
+    "non-numeric value": (
+        "table4.csv",
+        lambda ls: [*ls[:2], ls[2].replace(",295.4,", ",n/a,"), *ls[3:]],
+        r"table4\.csv, line 3: mI must be a finite number >= 0, got 'n/a'",
+    ),
+    "infinite value": (
+        "table3.csv",
+        lambda ls: [*ls[:1], ls[1].replace("0.23", "inf", 1), *ls[2:]],
+        r"table3\.csv, line 2: train_error must be a finite number >= 0, got 'inf'",
+    ),
+    "unknown strategy": (
+        "table6.csv",
+        lambda ls: [*ls[:1], ls[1].replace("rpso", "rpos", 1), *ls[2:]],
+        r"table6\.csv, line 2: strategy 'rpos' is not one of rpso, arpso",
+    ),
+    "a setting the paper does not print": (
+        "table4.csv",
+        lambda ls: [*ls[:1], ls[1].replace(",25,", ",26,", 1), *ls[2:]],
+        r"table4\.csv, line 2: value '26' is not one of 25, 50",
+    ),
+    "a row of another table": (
+        "table5.csv",
+        lambda ls: [*ls[:1], ls[1].replace("targets", "collect", 1), *ls[2:]],
+        r"table5\.csv, line 2: setting 'collect' is not one of targets",
+    ),
+    "too few fields": (
+        "fig15.csv",
+        lambda ls: [*ls[:1], "rpso,collect\n", *ls[2:]],
+        r"fig15\.csv, line 2: 2 fields, expected 3",
+    ),
+    "missing slope": (
+        "fig12.csv",
+        lambda ls: [x for x in ls if not x.startswith("rnse,")],
+        r"fig12\.csv: no row for rnse",
+    ),
+    "network of the wrong activation": (
+        "table3.csv",
+        lambda ls: [*ls[:1], ls[1].replace(",selu,", ",relu,", 1), *ls[2:]],
+        r"table3\.csv, line 2: activation 'relu' is not one of selu",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_a_bad_file_of_the_papers_values_names_the_file_and_line(values, case):
+    name, edit, message = CASES[case]
+    _edit(values, name, edit)
+    with pytest.raises(ConfigError, match=message) as err:
+        check_paper_values(values)
+    assert "\n" not in str(err.value) and len(str(err.value)) < 200
+
+
+def test_a_missing_file_is_named(values):
+    (values / PAPER_VALUES / "table5.csv").unlink()
+    with pytest.raises(ConfigError, match=r"config/paper_values/table5\.csv: cannot be read"):
+        check_paper_values(values)
+
+
+# -- the config against its schema -----------------------------------------------------------
+
+SCHEMA = REPO / "workflow/schemas/config.schema.yaml"
+
+
+def _config() -> dict:
+    import yaml
+
+    return yaml.safe_load((REPO / "config/config.yaml").read_text())
+
+
+def test_the_default_config_passes():
+    check_config(_config(), SCHEMA)
+
+
+@pytest.mark.parametrize(
+    "edit,message",
+    [
+        (lambda c: c.update(grid_spacing=float("nan")), r"^grid_spacing: nan is not a finite"),
+        (lambda c: c["evolve"].update(amplitude=float("inf")), r"^evolve.amplitude: inf is not"),
+        (
+            lambda c: c["sweeps"]["obstacle_push"].append(float("-inf")),
+            r"^sweeps.obstacle_push.5: -inf",
+        ),
+        (
+            lambda c: c.update(mapz=3),
+            r"^the config: Additional properties are not allowed \('mapz'",
+        ),
+        (lambda c: c["train"].update(networkz=3), r"^train: Additional properties .*'networkz'"),
+        (lambda c: c.update(maps=0), r"^maps: 0 is less than the minimum of 1$"),
+        (lambda c: c.update(seed="zero"), r"^seed: 'zero' is not of type 'integer'$"),
+    ],
+)
+def test_a_bad_config_value_is_one_short_line_naming_the_key(edit, message):
+    config = _config()
+    edit(config)
+    with pytest.raises(ConfigError, match=message) as err:
+        check_config(config, SCHEMA)
+    assert "\n" not in str(err.value) and len(str(err.value)) <= 200
