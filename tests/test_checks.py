@@ -154,3 +154,34 @@ def test_a_bad_config_value_is_one_short_line_naming_the_key(edit, message):
     with pytest.raises(ConfigError, match=message) as err:
         check_config(config, SCHEMA)
     assert "\n" not in str(err.value) and len(str(err.value)) <= 200
+
+
+def test_the_schema_gives_every_strategy_parameter_a_range_its_default_lies_in():
+    import yaml
+
+    from swarmcore.strategies import REGISTRY
+
+    props = yaml.safe_load(SCHEMA.read_text())["properties"]["strategy_params"]["properties"]
+    config = _config()
+    for name, cls in REGISTRY.items():
+        if name == "mlp":  # the workflow runs it as rns / rnse, which take no parameters
+            assert name not in props
+            continue
+        assert set(props[name]["properties"]) == set(cls.defaults), name
+        check_config({**config, "strategy_params": {name: dict(cls.defaults)}}, SCHEMA)
+
+
+@pytest.mark.parametrize(
+    "params,message",
+    [
+        ({"pfsms": {"p_ini": 7}}, r"^strategy_params.pfsms.p_ini: 7 is greater than the maximum"),
+        ({"arpso": {"alpha": -0.1}}, r"^strategy_params.arpso.alpha: -0.1 is less than"),
+        ({"iges": {"size": 2.5}}, r"^strategy_params.iges.size: 2.5 is not of type 'integer'"),
+        ({"tfs": {"side": 0}}, r"^strategy_params.tfs.side: 0 is less than or equal to"),
+        ({"pfsms": {"bogus": 1}}, r"^strategy_params.pfsms: .*'bogus' was unexpected"),
+        ({"rnse": {"x": 1}}, r"^strategy_params: .*'rnse' was unexpected"),
+    ],
+)
+def test_a_strategy_parameter_out_of_its_range_is_refused(params, message):
+    with pytest.raises(ConfigError, match=message):
+        check_config({**_config(), "strategy_params": params}, SCHEMA)

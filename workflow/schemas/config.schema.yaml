@@ -46,19 +46,61 @@ properties:
     description: >
       Per-strategy parameter overrides, {strategy id: {parameter: value}}; a strategy not named
       here runs with its defaults (the paper's §5.1 values). The strategy must be in
-      'strategies', and each parameter one the strategy takes (checked when the workflow is
-      parsed against the strategy's own list); values are numbers or booleans.
+      'strategies' (checked when the workflow is parsed); each parameter has its range here.
+      The learned strategies take none.
     type: object
-    maxProperties: 16
-    propertyNames:
-      pattern: "^[a-z][a-z0-9_]{0,31}$"
-    additionalProperties:
-      type: object
-      maxProperties: 64
-      propertyNames:
-        pattern: "^[A-Za-z_][A-Za-z0-9_]{0,63}$"
-      additionalProperties:
-        type: [number, boolean]
+    additionalProperties: false
+    properties:
+      pfsms:
+        description: pfsms's parameters (swarmcore.strategies.pfsms)
+        type: object
+        additionalProperties: false
+        properties:
+          p_ini: {description: "base of rule 4's probability of keeping the state, p_ini ** (t + 1); 0 to 1", type: number, minimum: 0, maximum: 1}
+          w: {description: "weight of the history's direction in the search heading; 0 to 100", type: number, minimum: 0, maximum: 100}
+          t_b: {description: "neighbour count above which a robot may diffuse (rule 5); 0 to 10000", type: number, minimum: 0, maximum: 10000}
+      rpso:
+        description: rpso's parameters (swarmcore.strategies.rpso)
+        type: object
+        additionalProperties: false
+        properties:
+          w: {description: "inertia weight; 0 to 100", type: number, minimum: 0, maximum: 100}
+          c1: {description: "weight of the personal best; 0 to 100", type: number, minimum: 0, maximum: 100}
+          c2: {description: "weight of the neighbourhood best; 0 to 100", type: number, minimum: 0, maximum: 100}
+          c3: {description: "weight of the random term; 0 to 100", type: number, minimum: 0, maximum: 100}
+          random_scale: {description: "length of the random term's vector; 0 to 1000", type: number, minimum: 0, maximum: 1000}
+          per_axis: {description: "draw r1 and r2 per axis (true) or once per robot", type: boolean}
+      arpso:
+        description: arpso's parameters (swarmcore.strategies.arpso)
+        type: object
+        additionalProperties: false
+        properties:
+          w_ini: {description: "initial inertia weight; 0 to 100", type: number, minimum: 0, maximum: 100}
+          c1: {description: "weight of the personal best; 0 to 100", type: number, minimum: 0, maximum: 100}
+          c2: {description: "weight of the neighbourhood best; 0 to 100", type: number, minimum: 0, maximum: 100}
+          alpha: {description: "weight of the adaptive inertia's first term; 0 to 1", type: number, minimum: 0, maximum: 1}
+          beta: {description: "weight of the adaptive inertia's second term; 0 to 1", type: number, minimum: 0, maximum: 1}
+          c3: {description: "weight of the random term; 0 to 100", type: number, minimum: 0, maximum: 100}
+          random_scale: {description: "length of the random term's vector; 0 to 1000", type: number, minimum: 0, maximum: 1000}
+          per_axis: {description: "draw r1 and r2 per axis (true) or once per robot", type: boolean}
+      iges:
+        description: iges's parameters (swarmcore.strategies.iges)
+        type: object
+        additionalProperties: false
+        properties:
+          size: {description: "group size above which a group explodes (§5.1: 5); 1 to 10000", type: integer, minimum: 1, maximum: 10000}
+          inertia: {description: "weight of the last heading; 0 to 100", type: number, minimum: 0, maximum: 100}
+          noise: {description: "weight of the random unit vector; 0 to 100", type: number, minimum: 0, maximum: 100}
+      tfs:
+        description: tfs's parameters (swarmcore.strategies.tfs)
+        type: object
+        additionalProperties: false
+        properties:
+          side: {description: "side of the team's triangular formation, above 0 and at most 1000", type: number, exclusiveMinimum: 0, maximum: 1000}
+          diffusion_iters: {description: "iterations of the first diffusion stage; 0 to 100000", type: integer, minimum: 0, maximum: 100000}
+          rediffusion_iters: {description: "iterations of each later diffusion stage; 0 to 100000", type: integer, minimum: 0, maximum: 100000}
+          jitter: {description: "half-width of the diffusion's heading jitter, in radians; 0 to 3.15", type: number, minimum: 0, maximum: 3.15}
+          inertia: {description: "weight of the last heading; 0 to 100", type: number, minimum: 0, maximum: 100}
 
   maps:
     description: >
