@@ -85,3 +85,32 @@ def test_obstacle_claim_needs_every_strategy_above_zero_beyond_its_interval(tmp_
     assert verdicts(noisy)[OBSTACLES] is False
     ours = claims(noisy).set_index("claim").loc[OBSTACLES, "ours"]
     assert ours == "RPSO +0.40% [-0.29, +1.09]; PFSMS +0.40% [+0.26, +0.54]"
+
+
+def test_the_report_html_is_byte_identical_across_rebuilds(tmp_path):
+    """papermill's injected cell gets a random id; the report must not carry it."""
+    import nbformat
+
+    from swarmcore.report import build
+
+    nb = nbformat.v4.new_notebook()
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "language": "python",
+        "display_name": "Python 3",
+    }
+    nb.metadata["language_info"] = {"name": "python"}
+    nb.cells = [
+        nbformat.v4.new_code_cell("x = 1", metadata={"tags": ["parameters"]}),
+        nbformat.v4.new_code_cell("print(x * 2)"),
+    ]
+    for i, cell in enumerate(nb.cells):
+        cell["id"] = f"c{i}"
+    src = tmp_path / "nb.ipynb"
+    nbformat.write(nb, src)
+    pages = []
+    for k in range(2):
+        build(src, {"x": 21}, tmp_path / f"run{k}.ipynb", tmp_path / f"run{k}.html")
+        pages.append((tmp_path / f"run{k}.html").read_bytes())
+    assert b"42" in pages[0] and b"injected-parameters" in pages[0]
+    assert pages[0] == pages[1]

@@ -190,6 +190,11 @@ def build(
         progress_bar=False,
         cwd=os.getcwd(),
     )
+    # papermill gives the cell it injects a random id, which the HTML carries; a fixed one
+    # makes the report's bytes a function of its inputs alone
+    for cell in nb.cells:
+        if "injected-parameters" in cell.get("metadata", {}).get("tags", []):
+            cell["id"] = "injected-parameters"
     atomic_write(executed, lambda p: nbformat.write(nb, os.fspath(p)))
     body, _ = HTMLExporter(exclude_input=True, embed_images=True).from_notebook_node(nb)
     atomic_write(html, lambda p: p.write_text(body))
