@@ -303,6 +303,33 @@ def test_deleting_results_rebuilds_identical_tables_and_figures(built):
     assert figures and all(built["first"][k] == built["second"][k] for k in figures)
 
 
+def test_corrupted_and_edited_results_are_found_removed_and_rebuilt_identical(built, tmp_path):
+    """A truncated cell, a truncated weights file and a hand-edited published table: `store
+    verify` names each (exit 1), `--repair` removes them and what was made from them, and the
+    next build gives every table and figure byte for byte as the clean build."""
+    repo = tmp_path / "repo"
+    shutil.copytree(built["repo"], repo, symlinks=True)
+    swarmcore = [sys.executable, "-m", "swarmcore", "store", "verify"]
+    cell = next(iter(sorted((repo / "results/store/cell").glob("*/episodes.csv"))))
+    cell.write_text("\n".join(cell.read_text().splitlines()[:5]) + "\n")
+    weights = next(iter(sorted((repo / "results/store/train").glob("*/weights.pt"))))
+    weights.write_bytes(weights.read_bytes()[:1000])
+    (repo / "results/tables/table5.csv").write_text("strategy,mI\npfsms,1.0\n")
+    r = subprocess.run(swarmcore, cwd=repo, capture_output=True, text=True)
+    assert r.returncode == 1, r.stdout + r.stderr
+    for f in (cell, weights, repo / "results/tables/table5.csv"):
+        assert f"differs: {f.relative_to(repo).as_posix()}" in r.stdout
+    r = subprocess.run([*swarmcore, "--repair"], cwd=repo, capture_output=True, text=True)
+    assert "removed:" in r.stdout and not cell.exists() and not weights.exists()
+    r = smk(repo, "all", configs=["config/smoke.yaml"])
+    assert r.returncode == 0, output(r)[-3000:]
+    r = subprocess.run(swarmcore, cwd=repo, capture_output=True, text=True)
+    assert r.returncode == 0 and "all match their records" in r.stdout, r.stdout
+    for name, content in built["second"].items():
+        if name.startswith(("results/tables/", "results/figures/")) and "provenance" not in name:
+            assert (repo / name).read_bytes() == content, name
+
+
 def test_changing_the_population_list_reruns_only_population_sweeps(built, tmp_path):
     override = tmp_path / "pop.yaml"
     override.write_text("sweeps:\n  population: [50, 75]\n")  # smoke: [50, 100]

@@ -1,4 +1,4 @@
-"""The command line: ``swarmcore simulate | render | bench`` (docs/design.md §8).
+"""The command line: ``swarmcore simulate | render | bench | store`` (docs/design.md §8).
 
 Bad input ends with one line naming the field and what is allowed, exit status 2, and no
 partial output: every numeric option has a range, an output path is checked before any work
@@ -174,6 +174,27 @@ def build_parser() -> argparse.ArgumentParser:
         "--every", type=_int_in(1, "every"), default=2, help="draw every k-th iteration"
     )
 
+    sto = sub.add_parser("store", allow_abbrev=False, help="check or trace a results tree")
+    act = sto.add_subparsers(dest="action", required=True, parser_class=_Parser)
+    ver = act.add_parser(
+        "verify", allow_abbrev=False,
+        help="check every stored artefact and published copy against its provenance record",
+    )  # fmt: skip
+    ver.add_argument("--results", type=Path, default=Path("results"), help="default: results")
+    ver.add_argument(
+        "--repair", action="store_true",
+        help="remove what differs and everything made from it, for snakemake to rebuild",
+    )  # fmt: skip
+    tra = act.add_parser(
+        "trace", allow_abbrev=False,
+        help="where a published file comes from: artefacts, config, seeds, code, checked",
+    )  # fmt: skip
+    tra.add_argument(
+        "file", type=Path, help="a file under results/, e.g. results/tables/table4.csv"
+    )
+    tra.add_argument("--results", type=Path, default=Path("results"), help="default: results")
+    tra.add_argument("--json", action="store_true", help="the chain as JSON instead of a tree")
+
     ben = sub.add_parser(
         "bench", allow_abbrev=False, help="throughput in robot-steps per second, as JSON"
     )
@@ -273,6 +294,28 @@ def _bench(a: argparse.Namespace) -> None:
     print(json.dumps(out))
 
 
+def _store(a: argparse.Namespace) -> int:
+    from . import audit
+
+    if a.action == "verify":
+        if not (a.results / "store").is_dir():
+            raise UsageError(f"--results {a.results}: no store folder in it")
+        rep = audit.verify(a.results, repair=a.repair)
+        for f in rep.findings:
+            print(f"differs: {f}")
+        for r in rep.removed:
+            print(f"removed: {r}")
+        print(
+            f"{rep.artefacts} stored artefacts, {rep.published} published files checked: "
+            + ("all match their records" if rep.ok else f"{len(rep.findings)} differ")
+            + (" (run snakemake again to rebuild what was removed)" if rep.removed else "")
+        )
+        return 0 if rep.ok else 1
+    tree = audit.trace(a.file, a.results)
+    print(json.dumps(tree, indent=1, sort_keys=True) if a.json else audit.format_trace(tree))
+    return 0 if not audit.trace_broken(tree) else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     from .errors import ParameterError, UnknownStrategyError
 
@@ -280,11 +323,12 @@ def main(argv: list[str] | None = None) -> int:
         args = build_parser().parse_args(argv)
         with warnings.catch_warnings():  # torch's, around a weights file's one-line error
             warnings.simplefilter("ignore")
-            {"simulate": _simulate, "render": _render, "bench": _bench}[args.command](args)
+            commands = {"simulate": _simulate, "render": _render, "bench": _bench, "store": _store}
+            rc = commands[args.command](args)
     except (UsageError, ParameterError, UnknownStrategyError, FileNotFoundError) as exc:
         print(f"swarmcore: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    return 0
+    return rc or 0
 
 
 if __name__ == "__main__":
