@@ -127,3 +127,15 @@ def test_the_cli_verifies_and_traces(tree, capsys, monkeypatch):
     assert "differs: results/tables/table4.csv" in capsys.readouterr().out
     assert main(["store", "trace", "results/tables/nosuch.csv"]) == 2
     assert main(["store", "verify", "--results", "nowhere"]) == 2
+
+
+def test_a_job_refuses_an_input_that_is_not_what_its_record_lists(tree):
+    cell = f"results/store/cell/{'a' * 16}/episodes.csv"
+    paths = [cell, "config/paper.csv", f"results/store/cell/{'a' * 16}/provenance.json"]
+    audit.check_inputs(paths, tree)  # untouched: fine; sources and records are not checked
+    (tree / cell).write_text("1\n")
+    with pytest.raises(audit.InputChangedError, match=r"cell/a{16}/episodes.csv is not the file"):
+        audit.check_inputs(paths, tree)
+    (tree / f"results/store/cell/{'a' * 16}/provenance.json").unlink()
+    with pytest.raises(audit.InputChangedError, match="store verify --repair"):
+        audit.check_inputs(paths, tree)

@@ -304,9 +304,10 @@ def test_deleting_results_rebuilds_identical_tables_and_figures(built):
 
 
 def test_corrupted_and_edited_results_are_found_removed_and_rebuilt_identical(built, tmp_path):
-    """A truncated cell, a truncated weights file and a hand-edited published table: `store
-    verify` names each (exit 1), `--repair` removes them and what was made from them, and the
-    next build gives every table and figure byte for byte as the clean build."""
+    """A truncated cell, a truncated weights file and a hand-edited published table: a build
+    stops at the jobs that would read them, `store verify` names each (exit 1), `--repair`
+    removes them and what was made from them, and the next build gives every table and figure
+    byte for byte as the clean build."""
     repo = tmp_path / "repo"
     shutil.copytree(built["repo"], repo, symlinks=True)
     swarmcore = [sys.executable, "-m", "swarmcore", "store", "verify"]
@@ -315,6 +316,13 @@ def test_corrupted_and_edited_results_are_found_removed_and_rebuilt_identical(bu
     weights = next(iter(sorted((repo / "results/store/train").glob("*/weights.pt"))))
     weights.write_bytes(weights.read_bytes()[:1000])
     (repo / "results/tables/table5.csv").write_text("strategy,mI\npfsms,1.0\n")
+    # the truncated files are newer than what was made from them, so Snakemake reruns those
+    # jobs: each refuses its input instead of publishing a table made from it
+    table4 = (repo / "results/tables/table4.csv").read_bytes()
+    r = smk(repo, "all", configs=["config/smoke.yaml"])
+    assert r.returncode != 0
+    assert f"{cell.relative_to(repo).as_posix()} is not the file its record lists" in output(r)
+    assert (repo / "results/tables/table4.csv").read_bytes() == table4
     r = subprocess.run(swarmcore, cwd=repo, capture_output=True, text=True)
     assert r.returncode == 1, r.stdout + r.stderr
     for f in (cell, weights, repo / "results/tables/table5.csv"):

@@ -285,3 +285,29 @@ def format_trace(tree: dict[str, Any]) -> str:
 
     node(tree["made_by"], "  ")
     return "\n".join(lines)
+
+
+class InputChangedError(RuntimeError):
+    """A stored file a job is about to read is not the one its record lists."""
+
+
+def check_inputs(paths: list[str], base: str | os.PathLike = ".") -> None:
+    """Before a job reads them: every input that is a stored artefact's file must have the
+    checksum its artefact's record lists, so that a corrupted artefact never reaches a table.
+    Raises :class:`InputChangedError`, one line naming the file and the command to run."""
+    base = Path(base)
+    records: dict[Path, dict[str, Any] | None] = {}
+    for path in paths:
+        p = Path(path)
+        folder = (base / p).parent
+        if folder.parent.parent.name != "store" or p.name == PROVENANCE:
+            continue
+        if folder not in records:
+            records[folder] = _load(folder / PROVENANCE)
+        doc = records[folder]
+        want = None if doc is None else doc["outputs"].get(p.as_posix())
+        if want is None or sha256_file(base / p) != want:
+            raise InputChangedError(
+                f"{p.as_posix()} is not the file its record lists ({folder / PROVENANCE}): "
+                "run `swarmcore store verify --repair`, then snakemake again"
+            )

@@ -8,7 +8,9 @@ stderr and logging to the rule's log file. On success it writes the provenance r
 (``output.provenance``) from the job's params, inputs, outputs and wall time, and makes the
 outputs readable as the umask allows. Before and after the work it checks that the rule's
 code still has the fingerprint its artefact key was computed with (an edit during a run fails
-the job instead of mislabelling its artefact).
+the job instead of mislabelling its artefact), and before the work that every stored input
+has the checksum its record lists (a corrupted artefact fails the job, naming the file,
+instead of reaching a table).
 
 What this file does cannot change an artefact's content, so it is not part of the code
 fingerprints that key the artefacts (the adapter script of each rule is).
@@ -39,11 +41,13 @@ def stage(smk: Any) -> Iterator[Any]:
         stream=log, level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s"
     )
     from swarmcore import provenance
+    from swarmcore.audit import check_inputs
     from swarmcore.plan.stages import check_code
 
     stamp = check_code(
         smk.rule, smk.params.code, SRC.parent, "since it was planned", spec=smk.params.spec
     )
+    check_inputs(list(smk.input))
     started = provenance.now()
     t0 = time.perf_counter()
     logging.info("rule %s, key %s, %d thread(s)", smk.rule, smk.params.key, threads)
