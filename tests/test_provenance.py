@@ -82,3 +82,19 @@ def test_cpu_model_reads_cpuinfo_and_falls_back_to_the_platform(tmp_path, monkey
     assert provenance.cpu_model(info) == "Some CPU @ 2.0GHz"
     monkeypatch.setattr(provenance.platform, "processor", lambda: "x86_64")
     assert provenance.cpu_model(tmp_path / "missing") == "x86_64"
+
+
+def test_a_job_says_when_it_resumes_and_from_where(tmp_path):
+    from swarmcore.provenance import resume_note
+
+    folder = tmp_path / "results/store/evolve/0123456789abcdef"
+    folder.mkdir(parents=True)
+    outputs = [folder / "weights.pt", folder / "history.csv"]
+    assert resume_note(outputs) is None  # a fresh start says nothing
+    (folder / "checkpoint.json").write_text(json.dumps({"generation": 7, "history": []}))
+    note = resume_note(outputs)
+    assert note.startswith(f"resuming from {folder / 'checkpoint.json'}")
+    assert "at generation 7" in note and "bytes, written 20" in note
+    (folder / "checkpoint.json").unlink()
+    (folder / "checkpoint.pt").write_bytes(b"x" * 10)
+    assert "checkpoint.pt (10 bytes" in resume_note(outputs)

@@ -151,3 +151,33 @@ def write_provenance(path: str | os.PathLike, **record: Any) -> Path:
 
 def now() -> datetime:
     return datetime.now(UTC)
+
+
+#: The files a killed training or evolution leaves in its artefact's folder to resume from.
+CHECKPOINTS = ("checkpoint.pt", "checkpoint.json")
+
+
+def resume_note(outputs: Iterable[str | os.PathLike]) -> str | None:
+    """A line for the job's log when its folder holds a checkpoint of an earlier, interrupted
+    run of the same artefact: which file, how large, when it was written, and for an
+    evolution how far it had got. None when the job starts afresh."""
+    folders = sorted({Path(o).parent for o in outputs})
+    for folder in folders:
+        for name in CHECKPOINTS:
+            ck = folder / name
+            if not ck.is_file():
+                continue
+            st = ck.stat()
+            when = datetime.fromtimestamp(st.st_mtime, UTC).isoformat(timespec="seconds")
+            extra = ""
+            if ck.suffix == ".json":  # an evolution's state: say how far it had got
+                try:
+                    doc = json.loads(ck.read_text())
+                except (OSError, ValueError):
+                    doc = None
+                if isinstance(doc, dict) and "generation" in doc:
+                    extra = f", at generation {doc['generation']}"
+                elif isinstance(doc, dict) and isinstance(doc.get("history"), list):
+                    extra = f", {len(doc['history'])} generations recorded"
+            return f"resuming from {ck} ({st.st_size} bytes, written {when}{extra})"
+    return None

@@ -51,6 +51,10 @@ def stage(smk: Any) -> Iterator[Any]:
     started = provenance.now()
     t0 = time.perf_counter()
     logging.info("rule %s, key %s, %d thread(s)", smk.rule, smk.params.key, threads)
+    note = provenance.resume_note(smk.output)
+    if note is not None:  # an interrupted run of this artefact left its checkpoint
+        logging.info(note)
+        print(f"{smk.rule} {smk.params.key[:16]}: {note}", file=sys.__stderr__, flush=True)
     yield smk.params
     check_code(
         smk.rule, smk.params.code, SRC.parent, "while the job ran", stamp, spec=smk.params.spec
