@@ -12,7 +12,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from ..errors import ConfigError, one_line
+from ..errors import ConfigError, ParameterError, one_line
 from ..metrics import LEARNED, PAPER_ORDER
 from ..recipe import NET_TYPES
 
@@ -60,7 +60,6 @@ def check_learning(config: Mapping[str, Any]) -> None:
     """The seeds of stages 1 and 2 differ from the sweeps' (a network scored on the maps it
     learnt from would be flattered), the training recipe is one swarmcore can run, and the
     network type RNS is chosen from is trained."""
-    from ..errors import ParameterError
     from ..learning import train_config
 
     if int(config["dataset"]["seed"]) == int(config["seed"]):
