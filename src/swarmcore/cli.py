@@ -12,14 +12,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 import warnings
 from pathlib import Path
 from typing import Any
 
-from .io import atomic_write
+from .io import atomic_write, give_plain_mode
 
 EXIT_USAGE = 2
 
@@ -96,18 +95,9 @@ def _output(path: Path | None, suffixes: tuple[str, ...]) -> None:
         raise UsageError(f"--out {path}: the file is not writable")
 
 
-def _readable_mode(path: Path) -> None:
-    """Give an output the mode a plain ``open`` would (it was written to a private temporary
-    file first, :func:`swarmcore.io.atomic_write`)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
-def _fits_in_memory(robots: int, episodes: int, workers: int) -> None:
+def _fits_in_memory(robots: int, episodes: int) -> None:
     """Refuse a run whose live arrays would not fit in this machine's memory."""
-    per_worker = math.ceil(episodes / max(1, min(workers, episodes)))
-    need = robots * per_worker * BYTES_PER_ROBOT * min(workers, episodes)
+    need = robots * episodes * BYTES_PER_ROBOT  # the workers split the episodes between them
     try:
         have = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     except (ValueError, OSError):  # pragma: no cover - not on Linux
@@ -217,7 +207,7 @@ def _simulate(a: argparse.Namespace) -> None:
     if a.strategy != "mlp" and a.weights is not None:
         raise UsageError(f"--weights applies to strategy mlp only, not {a.strategy}")
     _output(a.out, SUFFIXES["simulate"])
-    _fits_in_memory(a.robots, a.maps * a.runs_per_map, a.workers)
+    _fits_in_memory(a.robots, a.maps * a.runs_per_map)
     res = simulate(
         a.strategy, world=_world(a, max_iters=a.max_iters), maps=a.maps,
         runs_per_map=a.runs_per_map, seed=a.seed, workers=a.workers, weights=a.weights,
@@ -234,7 +224,7 @@ def _simulate(a: argparse.Namespace) -> None:
             }
         )
         atomic_write(a.out, lambda p: df.to_csv(p, index=False))
-        _readable_mode(a.out)
+        give_plain_mode(a.out)
     print(json.dumps(res.summary()))
 
 
@@ -258,7 +248,7 @@ def _render(a: argparse.Namespace) -> None:
         out = a.out or Path("world.png")
         _output(out, SUFFIXES["render"])
         render_world(world, seed=a.seed, map_index=a.map, out=out)
-        _readable_mode(out)
+        give_plain_mode(out)
         info = {"out": str(out), "robots": a.robots, "targets": a.targets, "obstacles": a.obstacles}
         print(json.dumps(info))
         return
@@ -275,7 +265,7 @@ def _render(a: argparse.Namespace) -> None:
         world, make(a.strategy, **params), out, seed=a.seed, map_index=a.map, run=a.run,
         every=a.every,
     )  # fmt: skip
-    _readable_mode(out)
+    give_plain_mode(out)
     print(json.dumps({"out": str(out), "strategy": a.strategy, "iterations": its}))
 
 

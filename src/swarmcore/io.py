@@ -32,3 +32,12 @@ def write_json(path: str | os.PathLike, obj: Any) -> Path:
     return atomic_write(
         path, lambda p: p.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
     )
+
+
+def give_plain_mode(*paths: str | os.PathLike) -> None:
+    """Give files the mode a plain ``open`` would (0666 less the umask): :func:`atomic_write`
+    writes through a private (0600) temporary file, and its result keeps that mode."""
+    umask = os.umask(0)
+    os.umask(umask)
+    for path in paths:
+        os.chmod(path, 0o666 & ~umask)

@@ -42,6 +42,7 @@ def stage(smk: Any) -> Iterator[Any]:
     )
     from swarmcore import provenance
     from swarmcore.audit import check_inputs
+    from swarmcore.io import give_plain_mode
     from swarmcore.plan.stages import check_code
 
     stamp = check_code(
@@ -73,15 +74,5 @@ def stage(smk: Any) -> Iterator[Any]:
         wall_seconds=time.perf_counter() - t0,
         threads=threads,
     )
-    _readable([*outputs, smk.output.provenance])
+    give_plain_mode(*outputs, smk.output.provenance)
     logging.info("done in %.1f s", time.perf_counter() - t0)
-
-
-def _readable(paths: list[str]) -> None:
-    """Give the outputs the mode a plain ``open`` would (0666 less the umask): they are
-    written to a temporary file first (swarmcore.io.atomic_write), which is private (0600),
-    and the published copies take their mode from them."""
-    umask = os.umask(0)
-    os.umask(umask)
-    for path in paths:
-        os.chmod(path, 0o666 & ~umask)
