@@ -382,3 +382,23 @@ def _cells_met_in_map_order(x0, y0, dx, dy, cells, reach):
         if t0 <= t1:
             met.append(k)
     return met
+
+
+def obstacle_cells(world, g):
+    """Twin of the obstacle placement of :func:`swarmcore.world.make_map` as it was before the
+    placement had a bound: rejection sampling off the start grid's box until all are placed."""
+    import numpy as np
+
+    from swarmcore.world import start_grid
+
+    gx, gy = start_grid(world)
+    margin = world.speed + 1.0
+    lo = np.array([gx.min(), gy.min()]) - margin
+    hi = np.array([gx.max(), gy.max()]) + margin
+    cells = []
+    while len(cells) < world.obstacles:
+        c = g.uniform(0.0, world.size - 1.0, size=2)
+        if np.all(c + 1.0 >= lo) and np.all(c <= hi):
+            continue
+        cells.append(c)
+    return np.array(cells)

@@ -119,6 +119,27 @@ def test_every_numeric_option_has_a_range(args, field, capsys):
     assert len(err) == 1 and field in err[0] and err[0].startswith("swarmcore: error:")
 
 
+@pytest.mark.parametrize(
+    "args,message",
+    [
+        # 100 columns 20 apart: 1980 wide, on a map of 1000
+        (["simulate", "--strategy", "pfsms", "--robots", "10000", "--grid-spacing", "20"],
+         "grid_spacing=20.0: the start grid of robots=10000 is 1980 wide"),
+        # 40 columns 25.6 apart: the grid and its margin cover the whole map (this looped
+        # forever in make_map)
+        (["render", "--robots", "1600", "--grid-spacing", "25.6", "--obstacles", "1"],
+         "obstacles=1: the start grid of robots=1600 (grid_spacing=25.6) leaves 0 free cells"),
+    ],
+)  # fmt: skip
+def test_a_world_that_cannot_exist_is_refused_in_one_line(args, message, tmp_path, capsys):
+    assert (
+        main([*args, "--out", str(tmp_path / ("w.png" if args[0] == "render" else "r.csv"))]) == 2
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0] and err[0].startswith("swarmcore: error:")
+    assert not list(tmp_path.iterdir())
+
+
 def test_a_run_that_would_not_fit_in_memory_is_refused_up_front(capsys):
     args = ["simulate", "--strategy", "pfsms", "--robots", "10000", "--maps", "100000",
             "--runs-per-map", "1000"]  # fmt: skip

@@ -279,6 +279,23 @@ def test_learning_config_errors_name_the_key():
         )
 
 
+def test_a_world_the_config_asks_for_must_exist():
+    cfg = load_config("smoke.yaml")
+    # 5000 robots 50 apart: 71 columns, 3500 wide on a map of 1000
+    big = dict(cfg, grid_spacing=50.0, sweeps={**cfg["sweeps"], "population": [25, 5000]})
+    with pytest.raises(errors.ConfigError, match="sweeps.population: 5000: grid_spacing=50.0"):
+        plan(big, repo=REPO)
+    with pytest.raises(errors.ConfigError, match=r"defaults: grid_spacing=50.0: .* robots=5000"):
+        plan(dict(cfg, grid_spacing=50.0, defaults={**cfg["defaults"], "robots": 5000}), repo=REPO)
+    first = {**cfg["dataset"], "first_samples": 10, "first_robots": [16, 5000]}
+    with pytest.raises(errors.ConfigError, match="dataset.first_robots: 5000: grid_spacing"):
+        plan(dict(cfg, grid_spacing=50.0, dataset=first), repo=REPO)
+    # 1600 robots 25.6 apart leave no room for the obstacles of the population sweep with them
+    crowded = dict(cfg, grid_spacing=25.6, sweeps={**cfg["sweeps"], "population": [25, 1600]})
+    with pytest.raises(errors.ConfigError, match="sweeps.population: 1600: obstacles="):
+        plan(crowded, repo=REPO)
+
+
 def test_a_job_refuses_to_run_code_other_than_its_key_names(tmp_path):
     shutil.copytree(
         REPO / "src/swarmcore",

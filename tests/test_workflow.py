@@ -152,6 +152,16 @@ def test_config_errors_stop_before_any_job(fresh, args, message):
     assert not (fresh / "results").exists()
 
 
+def test_a_world_that_cannot_exist_stops_the_parse(fresh, tmp_path):
+    # 5000 robots 50 apart would start 3500 wide, on a map of 1000
+    cfg = tmp_path / "big.yaml"
+    cfg.write_text("defaults: {robots: 5000, targets: 10, collect: 10}\ngrid_spacing: 50\n")
+    r = smk(fresh, "-n", "all", configs=[str(cfg)])
+    assert r.returncode != 0
+    assert "defaults: grid_spacing=50.0: the start grid of robots=5000 is 3500 wide" in output(r)
+    assert not (fresh / "results").exists()
+
+
 def test_a_bad_file_of_the_papers_values_stops_the_parse_in_one_line(fresh):
     table = fresh / "config/paper_values/table4.csv"
     original = table.read_text()

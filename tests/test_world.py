@@ -1,12 +1,15 @@
-"""The world of §3.2: ring fitness, targets per map seed, start grid, parameter checks."""
+"""The world of §3.2: ring fitness, targets per map seed, start grid, obstacle placement,
+parameter checks."""
 
 import math
 
 import numpy as np
 import pytest
+import reference as ref
 
+from swarmcore import rng, world
 from swarmcore.errors import ParameterError
-from swarmcore.world import World, fitness_at, make_map, start_grid
+from swarmcore.world import MAP_LABEL, World, fitness_at, make_map, obstacle_room, start_grid
 
 
 def _f(x, y, targets, alive=None):
@@ -87,3 +90,45 @@ def test_obstacles_stay_off_the_start_grid():
 def test_bad_parameters_name_the_field(field, value):
     with pytest.raises(ParameterError, match=field):
         World(**{field: value})
+
+
+@pytest.mark.parametrize(
+    "kw", [{"obstacles": 100}, {"obstacles": 3000, "robots": 200}, {"size": 60.0, "obstacles": 40}]
+)
+def test_bounded_placement_draws_what_the_unbounded_loop_drew(kw):
+    # the bound must not move a single obstacle of a world the paper's settings give
+    w = World(**kw)
+    for index in (0, 5):
+        g = rng.stream(11, MAP_LABEL, index)
+        g.uniform(0.0, w.size, size=(w.targets, 2))  # the targets come first
+        assert np.array_equal(make_map(w, 11, index).obstacles, ref.obstacle_cells(w, g))
+
+
+def test_room_for_obstacles_is_the_draw_square_less_the_start_box():
+    # one robot at (50.5, 50.5), step 5: a corner in [50.5 - 6 - 1, 50.5 + 6] on both axes
+    # (13 x 13) would put a cell within a step of it; the draws cover [0, 100]^2
+    w = World(size=101.0, robots=1)
+    assert obstacle_room(w) == pytest.approx(100.0 * 100.0 - 13.0 * 13.0)
+    assert World(size=101.0, robots=1, obstacles=9831).obstacles == 9831
+    with pytest.raises(ParameterError, match=r"obstacles=9832: .* leaves 9831 free cells"):
+        World(size=101.0, robots=1, obstacles=9832)
+
+
+def test_a_start_grid_that_leaves_no_room_refuses_obstacles():
+    # 100 robots 4 apart on a 50-wide map: the box covers every corner the draws can give
+    with pytest.raises(ParameterError, match="obstacles=1: .* leaves 0 free cells"):
+        World(size=50.0, robots=100, grid_spacing=4.0, obstacles=1)
+    assert World(size=50.0, robots=100, grid_spacing=4.0).obstacles == 0
+
+
+def test_a_start_grid_wider_than_the_map_is_refused():
+    # 400 robots: 20 columns, 19 gaps
+    assert World(robots=400, grid_spacing=1000.0 / 19).robots == 400
+    with pytest.raises(ParameterError, match="grid_spacing=53.0: .* 1007 wide"):
+        World(robots=400, grid_spacing=53.0)
+
+
+def test_placement_gives_up_after_its_budget(monkeypatch):
+    monkeypatch.setattr(world, "MAX_DRAWS_FACTOR", 0)
+    with pytest.raises(ParameterError, match="obstacles=5: only 0 placed in 0 draws"):
+        make_map(World(obstacles=5), 0, 0)

@@ -69,6 +69,24 @@ class World:
                 raise ParameterError(
                     f"{name}={getattr(self, name)!r} is out of range ({_RANGES[name]})"
                 )
+        # The paper places robots on a grid inside the map (Fig. 2) and obstacles where they
+        # do not trap a robot at t = 0; settings that allow neither are refused here, before
+        # any simulation, rather than discovered as robots off the map or an endless
+        # placement loop in make_map.
+        span = (math.ceil(math.sqrt(self.robots)) - 1) * self.grid_spacing
+        if span > self.size:
+            raise ParameterError(
+                f"grid_spacing={self.grid_spacing!r}: the start grid of robots={self.robots} "
+                f"is {span:g} wide, more than the map's size={self.size!r}"
+            )
+        if self.obstacles:
+            free = obstacle_room(self)
+            if free < MIN_OBSTACLE_ROOM * (self.size - 1.0) ** 2 or self.obstacles > free:
+                raise ParameterError(
+                    f"obstacles={self.obstacles}: the start grid of robots={self.robots} "
+                    f"(grid_spacing={self.grid_spacing!r}) leaves {max(free, 0.0):.0f} free "
+                    f"cells of the map's size={self.size!r} to place them in"
+                )
 
     @property
     def influence_radius(self) -> float:
@@ -124,6 +142,32 @@ def fitness_at(x, y, tx, ty, alive, ring_width, rings):
     return best
 
 
+#: Obstacles need at least this fraction of the map outside the start grid's margin, so that
+#: their rejection sampling in :func:`make_map` ends after a bounded number of draws.
+MIN_OBSTACLE_ROOM = 0.01
+#: :func:`make_map` gives up after this many times the expected number of draws.
+MAX_DRAWS_FACTOR = 100
+
+
+def _start_box(world: World) -> tuple[np.ndarray, np.ndarray]:
+    """The start grid's bounding box widened by a step and a cell: no obstacle cell may
+    overlap it (a robot's first move must be free)."""
+    gx, gy = start_grid(world)
+    margin = world.speed + 1.0
+    return np.array([gx.min(), gy.min()]) - margin, np.array([gx.max(), gy.max()]) + margin
+
+
+def obstacle_room(world: World) -> float:
+    """The area, in unit cells, where an obstacle's lower-left corner may fall: the square
+    [0, size - 1]^2 of :func:`make_map`'s draws less the start grid's box."""
+    side = world.size - 1.0
+    if side <= 0:
+        return 0.0
+    lo, hi = _start_box(world)
+    overlap = np.clip(np.minimum(hi, side) - np.maximum(lo - 1.0, 0.0), 0.0, None)
+    return float(side * side - overlap[0] * overlap[1])
+
+
 def start_grid(world: World) -> tuple[np.ndarray, np.ndarray]:
     """The start formation: a square grid of ceil(sqrt(N)) columns centred on the map."""
     n = world.robots
@@ -149,15 +193,23 @@ def make_map(world: World, seed: int, index: int) -> Map:
     targets = g.uniform(0.0, world.size, size=(world.targets, 2))
     obstacles = np.empty((0, 2))
     if world.obstacles:
-        gx, gy = start_grid(world)
-        margin = world.speed + 1.0
-        lo = np.array([gx.min(), gy.min()]) - margin
-        hi = np.array([gx.max(), gy.max()]) + margin
+        lo, hi = _start_box(world)
+        # World admits only settings where a draw lands outside the box with probability
+        # p >= MIN_OBSTACLE_ROOM; MAX_DRAWS_FACTOR times the expected obstacles / p draws
+        # bounds the loop, and is in practice never reached.
+        p = obstacle_room(world) / (world.size - 1.0) ** 2
+        budget = int(MAX_DRAWS_FACTOR * world.obstacles / p) + MAX_DRAWS_FACTOR
         cells = []
-        while len(cells) < world.obstacles:
+        for _ in range(budget):
+            if len(cells) == world.obstacles:
+                break
             c = g.uniform(0.0, world.size - 1.0, size=2)
             if np.all(c + 1.0 >= lo) and np.all(c <= hi):
                 continue  # a cell on the start formation would trap robots at t = 0
             cells.append(c)
+        if len(cells) < world.obstacles:
+            raise ParameterError(
+                f"obstacles={world.obstacles}: only {len(cells)} placed in {budget} draws"
+            )
         obstacles = np.array(cells)
     return Map(targets=targets, obstacles=obstacles)

@@ -23,7 +23,9 @@ from pathlib import Path
 from typing import Any
 
 from .. import store
+from ..errors import ConfigError, ParameterError
 from ..metrics import TESTED, order, setting_value, without_obstacles
+from ..world import World
 from . import registry as reg
 from .checks import PAPER_VALUES, check_learning, check_paper_values, check_strategies
 from .stages import STAGES, StageCode, code_stage
@@ -134,6 +136,16 @@ class Planner:
         world.update(over)
         return world
 
+    def checked(self, world: dict[str, Any], where: str) -> dict[str, Any]:
+        """``world``, which the config asks for at ``where``, if :class:`World` admits it (a
+        start grid inside the map, room for the obstacles); a :class:`ConfigError` naming
+        ``where`` otherwise, when the workflow is parsed rather than when a job runs."""
+        try:
+            World(**world)
+        except ParameterError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        return world
+
     def cell(
         self,
         strategy: str,
@@ -177,6 +189,9 @@ class Planner:
         # times, the start grid's spacing); its episodes stop at iteration 199 whatever
         # max_iters.
         world = {k: v for k, v in self.world().items() if k not in ("obstacles", "max_iters")}
+        self.checked(world, "defaults")
+        for n in config["dataset"].get("first_robots") or []:
+            self.checked({**world, "robots": int(n)}, f"dataset.first_robots: {n}")
         ds_cfg = {**config["dataset"], "world": world}
         ds = self.add(
             "dataset",
@@ -262,7 +277,8 @@ class Planner:
                 world = self.world(obstacles=int(self.config["obstacles"]) if sw.obstacles else 0)
                 if sw.world_key in world or v != setting_value(world, sw.world_key):
                     world[sw.world_key] = v
-                cells.append(self.cell(s, world))
+                where = f"sweeps.{sw.config_list}: {v}"
+                cells.append(self.cell(s, self.checked(world, where)))
         params = {
             "sweep": sw.name,
             "setting": sw.setting,
