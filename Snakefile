@@ -34,6 +34,7 @@ rule all:
     default_target: True
     input:
         PLAN.files("all"),
+        PLAN.lost("all"),
     localrule: True
 
 
@@ -46,4 +47,5 @@ for target in TARGETS:
             target.name
         input:
             PLAN.files(target.name),
+            PLAN.lost(target.name),
         localrule: True

@@ -139,3 +139,23 @@ def test_a_job_refuses_an_input_that_is_not_what_its_record_lists(tree):
     (tree / f"results/store/cell/{'a' * 16}/provenance.json").unlink()
     with pytest.raises(audit.InputChangedError, match="store verify --repair"):
         audit.check_inputs(paths, tree)
+
+
+def test_publish_copies_only_files_that_match_their_record(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    folder = Path("results/store/slopes/0123456789abcdef")
+    folder.mkdir(parents=True)
+    table = folder / "slopes.csv"
+    table.write_text("strategy,slope\npfsms,1.5\n")
+    record = {"outputs": {table.as_posix(): sha256_file(table)}, "inputs": {}}
+    (folder / "provenance.json").write_text(json.dumps(record))
+    stored = {"table": table.as_posix(), "provenance": (folder / "provenance.json").as_posix()}
+    published = {"table": "results/tables/t.csv", "provenance": "results/tables/t.provenance.json"}
+    audit.publish(stored, published, "results/logs/publish.log")
+    assert Path("results/tables/t.csv").read_bytes() == table.read_bytes()
+    assert "results/tables/t.csv <- " in Path("results/logs/publish.log").read_text()
+    table.write_text("strategy,slope\npfsms,9.9\n")  # changed after its job
+    with pytest.raises(audit.InputChangedError, match="slopes.csv is not the file its record"):
+        audit.publish(stored, {k: v.replace("t.", "u.") for k, v in published.items()})
+    assert not Path("results/tables/u.csv").exists()
+    assert not Path("results/tables/u.provenance.json").exists()

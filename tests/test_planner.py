@@ -331,3 +331,24 @@ def test_a_job_refuses_to_run_code_other_than_its_key_names(tmp_path):
     for bad in ("cell/nosuch", "train/rpso"):
         with pytest.raises(errors.ConfigError, match="is not a strategy or"):
             stages.stage_fingerprints(tmp_path, [bad])
+
+
+def test_lost_names_the_missing_files_behind_complete_artefacts(tmp_path):
+    p = plan(load_config("smoke.yaml"), repo=REPO)
+    for a in p.store:
+        for path in a.output_paths().values():
+            (tmp_path / path).parent.mkdir(parents=True, exist_ok=True)
+            (tmp_path / path).write_text("x")
+    assert p.lost("all", tmp_path) == []
+    trainings = [p.store.get("train", k) for k in p.store.keys("train")]
+    net = next(a for a in trainings if a.params["net_type"] != "ReLU_NoSAE")  # not RNS's type
+    (tmp_path / net.path()).unlink()
+    assert p.lost("all", tmp_path) == p.lost("table3", tmp_path) == [net.path()]
+    assert p.lost("table4", tmp_path) == []  # Table 4 is not made from that network
+    # its cells, deleted as well, are lost behind the complete Table 3
+    cells = [a for a in p.store if a.inputs.get("weights") is net]
+    for a in cells:
+        for path in a.output_paths().values():
+            (tmp_path / path).unlink()
+    lost = p.lost("all", tmp_path)
+    assert cells and all(set(a.output_paths().values()) <= set(lost) for a in cells)

@@ -348,6 +348,40 @@ def test_corrupted_and_edited_results_are_found_removed_and_rebuilt_identical(bu
             assert (repo / name).read_bytes() == content, name
 
 
+def test_deleted_artefacts_are_rebuilt_by_a_plain_run(built, tmp_path):
+    """A deleted weights file behind existing cells, a deleted cell behind an existing table
+    and a whole folder: `snakemake all` rebuilds them (before, it found nothing to do), the
+    jobs made from them rerun, and every table and figure comes back byte for byte."""
+    import json
+
+    repo = tmp_path / "repo"
+    shutil.copytree(built["repo"], repo, symlinks=True)
+    store = repo / "results/store"
+
+    def net_type(folder: Path) -> str:
+        return json.loads((folder / "provenance.json").read_text())["params"]["net_type"]
+
+    selected = yaml.safe_load((REPO / "config/config.yaml").read_text())["select"]
+    other = next(f for f in sorted((store / "train").iterdir()) if net_type(f) != selected)
+    weights = other / "weights.pt"
+    cell = sorted((store / "cell").glob("*/episodes.csv"))[0]
+    slopes = sorted((store / "slopes").iterdir())[0]
+    before = {f: f.read_bytes() for f in (weights, cell, slopes / "slopes.csv")}
+    weights.unlink()
+    cell.unlink()
+    shutil.rmtree(slopes)
+    counts = job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"]))
+    assert counts.get("train") == 1 and counts.get("slopes") == 1, counts
+    r = smk(repo, "all", configs=["config/smoke.yaml"])
+    assert r.returncode == 0, output(r)[-3000:]
+    for f, content in before.items():
+        assert f.read_bytes() == content, f
+    for name, content in built["second"].items():
+        if name.startswith(("results/tables/", "results/figures/")) and "provenance" not in name:
+            assert (repo / name).read_bytes() == content, name
+    assert job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"])) == {}
+
+
 def test_changing_the_population_list_reruns_only_population_sweeps(built, tmp_path):
     override = tmp_path / "pop.yaml"
     override.write_text("sweeps:\n  population: [50, 75]\n")  # smoke: [50, 100]

@@ -17,10 +17,12 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .io import atomic_write, give_plain_mode
 from .store import sha256_file
 
 PROVENANCE = "provenance.json"
@@ -311,3 +313,22 @@ def check_inputs(paths: list[str], base: str | os.PathLike = ".") -> None:
                 f"{p.as_posix()} is not the file its record lists ({folder / PROVENANCE}): "
                 "run `swarmcore store verify --repair`, then snakemake again"
             )
+
+
+def publish(
+    stored: Mapping[str, str], published: Mapping[str, str], log: str | os.PathLike | None = None
+) -> None:
+    """Copy each stored file to its published name (matched by output name), after checking
+    every one against its artefact's record, so that a corrupted artefact is never
+    published (:class:`InputChangedError`, nothing copied). Each copy is written atomically,
+    in the mode a plain ``open`` gives; ``log`` gets one line per copy."""
+    names = list(published.keys())
+    check_inputs([stored[n] for n in names])
+    lines = []
+    for n in names:
+        src, dst = stored[n], published[n]
+        atomic_write(dst, lambda tmp, src=src: shutil.copyfile(src, tmp))
+        give_plain_mode(dst)
+        lines.append(f"{dst} <- {src}")
+    if log is not None:
+        atomic_write(log, lambda tmp: Path(tmp).write_text("\n".join(lines) + "\n"))

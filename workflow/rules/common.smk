@@ -12,6 +12,7 @@ from snakemake.exceptions import WorkflowError
 REPO = Path(workflow.basedir)
 sys.path.insert(0, str(REPO / "src"))
 
+from swarmcore.audit import publish  # noqa: E402
 from swarmcore.errors import ConfigError  # noqa: E402
 from swarmcore.plan import TARGETS, plan  # noqa: E402
 from swarmcore.plan.checks import check_config  # noqa: E402

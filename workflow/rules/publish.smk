@@ -1,10 +1,12 @@
 # Published names: results/tables/<name>.csv and results/figures/<name>.{png,pdf}, each a
 # copy (not a link) of a stored artefact, with that artefact's provenance record beside it.
 # A changed key changes these rules' input paths, so the copy is redone; nothing else is.
+# Each copy is checked against its artefact's record first (swarmcore.audit.publish): a
+# stored file changed since its job is never published.
 
 
 rule publish_table:
-    """Copy a stored table (and its provenance) to results/tables/."""
+    """Copy a stored table (and its provenance) to results/tables/, checked first."""
     input:
         unpack(published_inputs("table")),
     output:
@@ -14,13 +16,12 @@ rule publish_table:
         "results/logs/publish/table-{name}.log",
     localrule: True
     threads: 1
-    shell:
-        "(cp {input.table:q} {output.table:q} && "
-        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"
+    run:
+        publish(input, output, log[0])
 
 
 rule publish_figure:
-    """Copy a stored figure (PNG, PDF and provenance) to results/figures/."""
+    """Copy a stored figure (PNG, PDF and provenance) to results/figures/, checked first."""
     input:
         unpack(published_inputs("figure")),
     output:
@@ -31,13 +32,12 @@ rule publish_figure:
         "results/logs/publish/figure-{name}.log",
     localrule: True
     threads: 1
-    shell:
-        "(cp {input.png:q} {output.png:q} && cp {input.pdf:q} {output.pdf:q} && "
-        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"
+    run:
+        publish(input, output, log[0])
 
 
 rule publish_markdown:
-    """Copy a stored Markdown table (and its provenance) to results/tables/."""
+    """Copy a stored Markdown table (and its provenance) to results/tables/, checked first."""
     input:
         unpack(published_inputs("markdown")),
     output:
@@ -47,9 +47,8 @@ rule publish_markdown:
         "results/logs/publish/markdown-{name}.log",
     localrule: True
     threads: 1
-    shell:
-        "(cp {input.markdown:q} {output.markdown:q} && "
-        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"
+    run:
+        publish(input, output, log[0])
 
 
 rule report_notebook:
@@ -71,7 +70,7 @@ rule report_notebook:
 
 
 rule publish_report:
-    """Copy the report (and its provenance) to results/report/."""
+    """Copy the report (and its provenance) to results/report/, checked first."""
     input:
         html=lambda wildcards: PLAN.report.path("html"),
         provenance=lambda wildcards: PLAN.report.provenance,
@@ -82,6 +81,5 @@ rule publish_report:
         "results/logs/publish/report.log",
     localrule: True
     threads: 1
-    shell:
-        "(cp {input.html:q} {output.html:q} && "
-        "cp {input.provenance:q} {output.provenance:q}) 2> {log:q}"
+    run:
+        publish(input, output, log[0])

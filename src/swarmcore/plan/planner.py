@@ -62,6 +62,54 @@ class Plan:
             raise KeyError(f"there is no published {kind} {name!r} (known: {known})")
         return table[name]
 
+    def source_of(self, file: str) -> store.Artefact:
+        """The artefact behind one published file of :meth:`files`."""
+        if file == "results/report/index.html" and self.report is not None:
+            return self.report
+        path = Path(file)
+        folder, stem, suffix = path.parent.name, path.stem, path.suffix
+        if folder == "tables":
+            return self.published_source("markdown" if suffix == ".md" else "table", stem)
+        if folder == "figures":
+            return self.published_source("figure", stem)
+        raise KeyError(f"{file} is not a published file")
+
+    def lost(self, target: str, base: str | os.PathLike = ".") -> list[str]:
+        """The missing files of artefacts that a complete artefact of ``target`` was made
+        from (for example a deleted ``weights.pt`` behind existing cells).
+
+        Snakemake would not rebuild them: a job whose outputs all exist does not run, so
+        nothing asks for its missing input. A target rule that lists them has them rebuilt,
+        and the jobs made from them rerun, being older; nothing is listed after a clean
+        build. Paths relative to ``base``, the workflow's working directory."""
+        base = Path(base)
+        exists: dict[str, bool] = {}
+
+        def present(path: str) -> bool:
+            if path not in exists:
+                exists[path] = (base / path).is_file()
+            return exists[path]
+
+        lost: set[str] = set()
+        seen: set[str] = set()
+        todo = [self.source_of(f) for f in self.files(target)]
+        while todo:
+            a = todo.pop()
+            if a.full_key in seen:
+                continue
+            seen.add(a.full_key)
+            complete = all(present(p) for p in a.output_paths().values())
+            for v in a.inputs.values():
+                for u in v if isinstance(v, list | tuple) else [v]:
+                    if isinstance(u, store.Output):
+                        u = u.artefact
+                    if not isinstance(u, store.Artefact):
+                        continue  # a source file of the checkout, not the store's
+                    if complete:
+                        lost.update(p for p in u.output_paths().values() if not present(p))
+                    todo.append(u)
+        return sorted(lost)
+
 
 class Planner:
     """Builds the :class:`Plan` of one config (:meth:`build`).
