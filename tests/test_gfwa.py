@@ -16,6 +16,7 @@ generation), measured over 20 seeds when the tests were written:
 from __future__ import annotations
 
 import json
+import re
 
 import numpy as np
 import pytest
@@ -267,7 +268,7 @@ def test_resume_from_state_is_bit_identical():
     assert ref.done and ref.evaluations == 601
 
 
-def test_minimize_checkpoint_resumes_a_killed_run(tmp_path):
+def test_minimize_checkpoint_resumes_a_killed_run(tmp_path, caplog):
     calls = {"n": 0}
 
     def f(X):
@@ -282,7 +283,10 @@ def test_minimize_checkpoint_resumes_a_killed_run(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         minimize(f, np.zeros(D), checkpoint=ckpt, **kw)
     assert ckpt.exists()
-    res = minimize(f, np.zeros(D), checkpoint=ckpt, **kw)
+    with caplog.at_level("INFO", logger="swarmcore.gfwa"):
+        res = minimize(f, np.zeros(D), checkpoint=ckpt, **kw)
+    said = rf"resumed from {re.escape(str(ckpt))}: \d+ generations done, \d+ of 241 evaluations"
+    assert re.search(said, caplog.text)
     assert res.x.tobytes() == ref.x.tobytes() and res.fun == ref.fun
     assert json.dumps(res.history) == json.dumps(ref.history)
     with pytest.raises(ValueError, match=r"another run.*seed"):

@@ -141,7 +141,7 @@ class Killed(RuntimeError):
     pass
 
 
-def test_a_killed_evolution_resumes_to_the_same_rnse(tmp_path, monkeypatch):
+def test_a_killed_evolution_resumes_to_the_same_rnse(tmp_path, monkeypatch, caplog):
     src = save_weights(tmp_path / "rns.pt", tiny_weights(1))
     ref = tmp_path / "ref"
     ref.mkdir()
@@ -170,13 +170,16 @@ def test_a_killed_evolution_resumes_to_the_same_rnse(tmp_path, monkeypatch):
     state = json.loads((run / "ck.json").read_text())
     assert state["gfwa"]["evaluations"] == 1 + 5 + 4 and len(state["incumbents"]) == 2
     monkeypatch.setattr(learning._Fitness, "__call__", real)
-    learning.evolve(*args, checkpoint=run / "ck.json")
+    with caplog.at_level("INFO", logger="swarmcore.learning"):
+        learning.evolve(*args, checkpoint=run / "ck.json")
+    said = f"resumed from {run / 'ck.json'}: 1 generations done, 10 of 16 evaluations"
+    assert said in caplog.text
     assert np.array_equal(load_weights(run / "w.pt").head(), load_weights(ref / "w.pt").head())
     assert (run / "h.csv").read_bytes() == (ref / "h.csv").read_bytes()
 
 
 def test_a_killed_sep_cma_run_replays_its_record_and_ends_as_an_uninterrupted_one(
-    tmp_path, monkeypatch
+    tmp_path, monkeypatch, caplog
 ):
     src = save_weights(tmp_path / "rns.pt", tiny_weights(1))
     real = learning._Fitness.__call__
@@ -206,7 +209,9 @@ def test_a_killed_sep_cma_run_replays_its_record_and_ends_as_an_uninterrupted_on
     other.mkdir()
     (other / "ck.json").write_bytes((run / "ck.json").read_bytes())
     calls.update(n=0, die=None)
-    learning.evolve(*args, checkpoint=run / "ck.json")
+    with caplog.at_level("INFO", logger="swarmcore.learning"):
+        learning.evolve(*args, checkpoint=run / "ck.json")
+    assert f"resumed from {run / 'ck.json'}: 2 recorded calls to replay" in caplog.text
     assert calls["n"] == uninterrupted - 2  # the two recorded calls were not simulated again
     assert not (run / "ck.json").exists()
     assert np.array_equal(load_weights(run / "w.pt").head(), load_weights(ref / "w.pt").head())

@@ -181,7 +181,9 @@ class _Kill(Exception):
     ("net_type", "kill_phase", "kill_step"),
     [("ReLU_NoSAE", "supervised", 47), ("SeLU_SAE", "sae2", 13), ("SeLU_SAE", "supervised", 30)],
 )
-def test_kill_and_resume_gives_identical_weights(toy, tmp_path, net_type, kill_phase, kill_step):
+def test_kill_and_resume_gives_identical_weights(
+    toy, tmp_path, net_type, kill_phase, kill_step, caplog
+):
     cfg = TrainConfig(net_type=net_type, seed=2, max_steps=60, eval_every=20, sae_steps=20)
     ref = train(toy, cfg, out=tmp_path / "ref.pt")
 
@@ -193,7 +195,11 @@ def test_kill_and_resume_gives_identical_weights(toy, tmp_path, net_type, kill_p
     with pytest.raises(_Kill):
         train(toy, cfg, out=tmp_path / "res.pt", checkpoint=ck, callback=kill)
     assert ck.exists() and not (tmp_path / "res.pt").exists()
-    res = train(toy, cfg, out=tmp_path / "res.pt", checkpoint=ck)
+    with caplog.at_level("INFO", logger="swarmcore.nets"):
+        res = train(toy, cfg, out=tmp_path / "res.pt", checkpoint=ck)
+    # the last checkpoint before the kill: the step eval_every divides
+    step = kill_step - kill_step % cfg.eval_every
+    assert f"resumed from {ck}: {kill_phase}, step {step} " in caplog.text
     assert _same(load_weights(tmp_path / "ref.pt"), load_weights(tmp_path / "res.pt"))
     assert res.history == ref.history and res.sae == ref.sae
     assert res.validation_error == ref.validation_error and res.steps == ref.steps

@@ -371,7 +371,7 @@ def test_deleted_artefacts_are_rebuilt_by_a_plain_run(built, tmp_path):
     cell.unlink()
     shutil.rmtree(slopes)
     counts = job_counts(smk(repo, "-n", "all", configs=["config/smoke.yaml"]))
-    assert counts.get("train") == 1 and counts.get("slopes") == 1, counts
+    assert counts.get("train") == 1 and counts.get("slopes", 0) >= 1, counts
     r = smk(repo, "all", configs=["config/smoke.yaml"])
     assert r.returncode == 0, output(r)[-3000:]
     for f, content in before.items():

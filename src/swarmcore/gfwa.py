@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import logging
 import math
 import os
 from collections.abc import Callable, Iterator
@@ -39,6 +40,8 @@ import numpy as np
 
 from .errors import ParameterError
 from .io import atomic_write
+
+_log = logging.getLogger(__name__)
 
 __all__ = [
     "GFWA",
@@ -507,6 +510,10 @@ def minimize(
                 f"checkpoint {os.fspath(checkpoint)} belongs to another run: differs in {diff}"
             )
         opt = resumed
+        _log.info(
+            "resumed from %s: %d generations done, %d of %d evaluations",
+            os.fspath(checkpoint), opt.generation, opt.evaluations, opt.budget,
+        )  # fmt: skip
     while not opt.done:
         opt.tell(_evaluate(f, opt.ask()))
         if checkpoint is not None:

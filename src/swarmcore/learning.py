@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import logging
 import os
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -39,6 +40,8 @@ import pandas as pd
 
 from .errors import ParameterError
 from .io import atomic_write, write_json
+
+_log = logging.getLogger(__name__)
 
 #: What :func:`train_network` takes from a train spec besides the TrainConfig fields.
 _TRAIN_META = ("network",)
@@ -290,6 +293,10 @@ def _gfwa_run(
         if json.loads(json.dumps(opt.config())) != resumed.config():
             raise ParameterError(f"checkpoint {checkpoint} belongs to another run; delete it")
         opt, incumbents = resumed, state["incumbents"]
+        _log.info(
+            "resumed from %s: %d generations done, %d of %d evaluations",
+            checkpoint, opt.generation, opt.evaluations, opt.budget,
+        )  # fmt: skip
     while not opt.done:
         opt.tell(f(opt.ask()))
         while len(incumbents) < len(opt.history):  # a generation ended: keep its firework
@@ -331,6 +338,7 @@ class _Replayed:
             if state.get("identity") != self.identity:
                 raise ParameterError(f"checkpoint {checkpoint} belongs to another run; delete it")
             self.calls = state["calls"]
+            _log.info("resumed from %s: %d recorded calls to replay", checkpoint, len(self.calls))
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         X = np.atleast_2d(X)

@@ -97,6 +97,7 @@ import contextlib
 import copy
 import io
 import json
+import logging
 import math
 import os
 import time
@@ -127,6 +128,8 @@ from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this mod
     parse_net_type,
 )
 from .sensing import F_VX, F_VY
+
+_log = logging.getLogger(__name__)
 
 #: Fig. 4: input, four hidden layers, output.
 LAYERS = (30, 128, 256, 256, 128, 2)
@@ -690,6 +693,11 @@ def train(
         if resumed is not None:
             net.load_state_dict(resumed["model"])
             st.update({k: resumed[k] for k in st})
+            at = phases[st["phase"]][0] if st["phase"] < len(phases) else "the end"
+            _log.info(
+                "resumed from %s: %s, step %d (best validation error %.6g at step %d)",
+                ck_path, at, st["step"], st["best_error"], st["best_step"],
+            )  # fmt: skip
         n_train = xs["train"].shape[0]
         steps_here = 0
         t_loop = time.perf_counter()
