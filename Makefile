@@ -1,11 +1,12 @@
 # make all  : set up the environment, then regenerate the paper (snakemake --cores 2 all)
 # make test : set up the environment, then run the test suite
+# make test-cluster : the smoke build through SLURM on a local one-node cluster (root, Debian)
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: all test setup lint bench clean
+.PHONY: all test test-cluster setup lint bench clean
 
 all: $(STAMP)
 	$(BIN)/snakemake --cores 2 all
@@ -14,6 +15,12 @@ test: $(STAMP)
 	$(BIN)/pytest -q
 
 setup: $(STAMP)
+
+# Starts cluster/local-slurm.sh's cluster (installing slurm-wlm and munge if need be), builds
+# the smoke config locally and through profiles/slurm, compares them, stops the cluster.
+test-cluster: $(STAMP)
+	$(BIN)/python -m pip install -q -e '.[dev,slurm]'
+	cluster/test-cluster.sh
 
 # Re-install when the pinned dependencies change.
 $(STAMP): pyproject.toml

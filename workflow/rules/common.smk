@@ -93,6 +93,15 @@ CHAIN_PRIORITY = {
 }
 
 
+def every_core(on_a_cluster=8):
+    """Every core of a local run (--cores); ``on_a_cluster`` where Snakemake submits jobs and
+    has no total (profiles/slurm sets the dataset job's threads; --max-threads caps them)."""
+    try:
+        return workflow.cores
+    except WorkflowError:
+        return on_a_cluster
+
+
 def chain_priority(rule_name):
     """The `priority:` of a store rule's job: CHAIN_PRIORITY by where it stands in the chain."""
 

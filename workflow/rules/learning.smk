@@ -18,7 +18,7 @@ rule dataset:
     benchmark:
         store_benchmark("dataset")
     priority: 10
-    threads: workflow.cores  # the head of the chain: every core, nothing else waits on it yet
+    threads: every_core()  # the head of the chain: every core, nothing else waits on it yet
     resources:
         mem_mb=6000,
         runtime=60,
