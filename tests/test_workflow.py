@@ -152,16 +152,6 @@ def test_config_errors_stop_before_any_job(fresh, args, message):
     assert not (fresh / "results").exists()
 
 
-def test_a_world_that_cannot_exist_stops_the_parse(fresh, tmp_path):
-    # 5000 robots 50 apart would start 3500 wide, on a map of 1000
-    cfg = tmp_path / "big.yaml"
-    cfg.write_text("defaults: {robots: 5000, targets: 10, collect: 10}\ngrid_spacing: 50\n")
-    r = smk(fresh, "-n", "all", configs=[str(cfg)])
-    assert r.returncode != 0
-    assert "defaults: grid_spacing=50.0: the start grid of robots=5000 is 3500 wide" in output(r)
-    assert not (fresh / "results").exists()
-
-
 def test_a_bad_file_of_the_papers_values_stops_the_parse_in_one_line(fresh):
     table = fresh / "config/paper_values/table4.csv"
     original = table.read_text()
@@ -176,12 +166,25 @@ def test_a_bad_file_of_the_papers_values_stops_the_parse_in_one_line(fresh):
     assert not (fresh / "results").exists()
 
 
-def test_schema_rejects_a_misspelled_nested_key(fresh, tmp_path):
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("sweeps:\n  populaton: [25, 50]\n", "'populaton' was unexpected"),
+        # 5000 robots 50 apart would start 3500 wide, on a map of 1000
+        (
+            "defaults: {robots: 5000, targets: 10, collect: 10}\ngrid_spacing: 50\n",
+            "defaults: grid_spacing=50.0: the start grid of robots=5000 is 3500 wide",
+        ),
+    ],
+)
+def test_a_bad_config_file_stops_the_parse(fresh, tmp_path, text, message):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("sweeps:\n  populaton: [25, 50]\n")
+    bad.write_text(text)
     r = smk(fresh, "-n", "all", configs=[str(bad)])
     assert r.returncode != 0
-    assert "'populaton' was unexpected" in output(r)
+    assert message in output(r)
+    assert "Traceback" not in output(r)
+    assert not (fresh / "results").exists()
 
 
 def test_every_key_of_the_schema_has_a_description_and_a_range():
