@@ -94,8 +94,9 @@ CHAIN_PRIORITY = {
 
 
 def every_core(on_a_cluster=8):
-    """Every core of a local run (--cores); ``on_a_cluster`` where Snakemake submits jobs and
-    has no total (profiles/slurm sets the dataset job's threads; --max-threads caps them)."""
+    """Every core of a local run (--cores); ``on_a_cluster`` where Snakemake submits jobs
+    and has no total (profiles/slurm sets the job's threads; --max-threads caps them).
+    """
     try:
         return workflow.cores
     except WorkflowError:
