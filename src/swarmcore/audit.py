@@ -308,7 +308,7 @@ def check_inputs(paths: list[str], base: str | os.PathLike = ".") -> None:
             records[folder] = _load(folder / PROVENANCE)
         doc = records[folder]
         want = None if doc is None else doc["outputs"].get(p.as_posix())
-        if want is None or sha256_file(base / p) != want:
+        if want is None or _check_file(p.as_posix(), want, "", base) is not None:
             raise InputChangedError(
                 f"{p.as_posix()} is not the file its record lists ({folder / PROVENANCE}): "
                 "run `swarmcore store verify --repair`, then snakemake again"

@@ -41,6 +41,8 @@ class Plan:
     markdown: dict[str, store.Artefact] = field(default_factory=dict)
     report: store.Artefact | None = None
     targets: dict[str, list[str]] = field(default_factory=dict)
+    #: The artefact behind each published file of :attr:`targets`.
+    sources: dict[str, store.Artefact] = field(default_factory=dict)
 
     def files(self, target: str) -> list[str]:
         """The published files a target stands for.
@@ -62,18 +64,6 @@ class Plan:
             raise KeyError(f"there is no published {kind} {name!r} (known: {known})")
         return table[name]
 
-    def source_of(self, file: str) -> store.Artefact:
-        """The artefact behind one published file of :meth:`files`."""
-        if file == "results/report/index.html" and self.report is not None:
-            return self.report
-        path = Path(file)
-        folder, stem, suffix = path.parent.name, path.stem, path.suffix
-        if folder == "tables":
-            return self.published_source("markdown" if suffix == ".md" else "table", stem)
-        if folder == "figures":
-            return self.published_source("figure", stem)
-        raise KeyError(f"{file} is not a published file")
-
     def lost(self, target: str, base: str | os.PathLike = ".") -> list[str]:
         """The missing files of artefacts that a complete artefact of ``target`` was made
         from (for example a deleted ``weights.pt`` behind existing cells).
@@ -92,7 +82,7 @@ class Plan:
 
         lost: set[str] = set()
         seen: set[str] = set()
-        todo = [self.source_of(f) for f in self.files(target)]
+        todo = [self.sources[f] for f in self.files(target)]
         while todo:
             a = todo.pop()
             if a.full_key in seen:
@@ -480,12 +470,14 @@ class Planner:
         p.report = self.report()
         for t in reg.TARGETS:
             tables, figures = published.get(t.name, ([], []))
-            files = [f"results/tables/{n}.csv" for n in tables]
-            files += [f"results/tables/{n}.md" for n in tables if n in p.markdown]
-            files += [f"results/figures/{f}.{ext}" for f in figures for ext in ("png", "pdf")]
+            sources = {f"results/tables/{n}.csv": p.tables[n] for n in tables}
+            sources |= {f"results/tables/{n}.md": p.markdown[n] for n in tables if n in p.markdown}
+            for f in figures:
+                sources |= {f"results/figures/{f}.{ext}": p.figures[f] for ext in ("png", "pdf")}
             if t.name == "report":
-                files = ["results/report/index.html"]
-            p.targets[t.name] = files
+                sources = {"results/report/index.html": p.report}
+            p.targets[t.name] = list(sources)
+            p.sources.update(sources)
         return p
 
     def report(self) -> store.Artefact:
