@@ -16,7 +16,7 @@ import pytest
 import torch
 
 from swarmcore.data import Dataset, Samples, normalisation, save_dataset
-from swarmcore.errors import WeightsError
+from swarmcore.errors import ParameterError, WeightsError
 from swarmcore.nets import (
     FNN,
     KEEP_PROB,
@@ -27,8 +27,10 @@ from swarmcore.nets import (
     learning_rate,
     load_weights,
     save_weights,
+    stacked_linear,
     targets,
     train,
+    train_ensemble,
     wrap,
 )
 
@@ -235,6 +237,89 @@ def test_sigkilled_training_resumes_from_its_checkpoint(toy, tmp_path):
     train(toy, TrainConfig(**cfg), out=out, checkpoint=ck)
     train(toy, TrainConfig(**cfg), out=tmp_path / "ref.pt")
     assert _same(load_weights(out), load_weights(tmp_path / "ref.pt"))
+
+
+@pytest.mark.parametrize("net_type", ["ReLU_NoSAE", "SeLU_SAE"])
+def test_an_ensemble_trains_each_network_as_it_is_trained_alone(toy, tmp_path, net_type):
+    """The batched trainer's contract: network k of an ensemble ends bitwise where the same
+    config trained alone ends (weights, errors, history, SAE record). Wrapped errors with the
+    heading bound and patience on, so that every branch of the step runs; 5 networks, so the
+    stacked tensors' sizes are not those of one network's (Adam's kernel treats a tensor's
+    last elements apart)."""
+    kw = dict(
+        net_type=net_type, max_steps=50, eval_every=10, sae_steps=15, lr_decay=20,
+        heading_error="wrapped", heading_frame="velocity", patience=1, lr_max=0.1,
+    )  # fmt: skip
+    configs = [TrainConfig(seed=s, **kw) for s in (3, 0, 7, 1, 2)]
+    outs = [tmp_path / f"ens{c.seed}.pt" for c in configs]
+    together = train_ensemble(toy, configs, outs=outs)
+    for c, out, res in zip(configs, outs, together, strict=True):
+        alone = train(toy, c, out=tmp_path / f"alone{c.seed}.pt")
+        assert _same(load_weights(out), load_weights(tmp_path / f"alone{c.seed}.pt")), c.seed
+        assert res.history == alone.history and res.sae == alone.sae
+        assert res.per_output == alone.per_output and res.best_step == alone.best_step
+        assert res.ensemble == 5 and alone.ensemble == 1
+    # the networks differ from each other (each its own streams); patience stopped some early
+    assert len({load_weights(o).layers[0][0].tobytes() for o in outs}) == 5
+    assert any(len(r.history) < 5 for r in together)
+
+
+def test_a_stacked_layer_is_each_networks_layer_to_the_last_bit():
+    g = torch.Generator().manual_seed(0)
+    layers = [torch.nn.Linear(30, 128) for _ in range(3)]
+    x = torch.randn(3, 500, 30, generator=g)
+    gy = torch.randn(3, 500, 128, generator=g)
+    out = stacked_linear(layers, x)
+    out.backward(gy)
+    grads = [(lin.weight.grad.clone(), lin.bias.grad.clone()) for lin in layers]
+    for k, lin in enumerate(layers):
+        lin.zero_grad()
+        y = torch.nn.functional.linear(x[k], lin.weight, lin.bias)
+        y.backward(gy[k])
+        assert torch.equal(y, out[k])
+        assert torch.equal(lin.weight.grad, grads[k][0]) and torch.equal(lin.bias.grad, grads[k][1])
+
+
+@pytest.mark.parametrize(("kill_phase", "kill_step"), [("sae1", 7), ("supervised", 25)])
+def test_a_killed_ensemble_resumes_to_the_uninterrupted_weights(
+    toy, tmp_path, kill_phase, kill_step
+):
+    configs = [
+        TrainConfig(net_type="ReLU_SAE", seed=s, max_steps=40, eval_every=10, sae_steps=10)
+        for s in (4, 5, 6)
+    ]
+    ref = train_ensemble(toy, configs, outs=[tmp_path / f"ref{c.seed}.pt" for c in configs])
+
+    def kill(phase: str, step: int) -> None:
+        if phase == kill_phase and step == kill_step:
+            raise _Kill
+
+    ck, outs = tmp_path / "ck.pt", [tmp_path / f"res{c.seed}.pt" for c in configs]
+    with pytest.raises(_Kill):
+        train_ensemble(toy, configs, outs=outs, checkpoint=ck, callback=kill)
+    assert ck.exists() and not any(o.exists() for o in outs)
+    res = train_ensemble(toy, configs, outs=outs, checkpoint=ck)
+    for c, a, b in zip(configs, ref, res, strict=True):
+        assert _same(
+            load_weights(tmp_path / f"ref{c.seed}.pt"), load_weights(tmp_path / f"res{c.seed}.pt")
+        )
+        assert a.history == b.history and a.sae == b.sae
+    with pytest.raises(WeightsError, match="3 networks, not 2"):
+        train_ensemble(toy, configs[:2], checkpoint=ck)
+
+
+@pytest.mark.parametrize(
+    ("configs", "message"),
+    [
+        ([TrainConfig(seed=1), TrainConfig(seed=1)], "distinct seeds"),
+        ([TrainConfig(seed=1), TrainConfig(seed=2, batch=100)], "differ in batch"),
+        ([TrainConfig(), TrainConfig(net_type="SeLU_NoSAE", seed=1)], "differ in net_type"),
+        ([], "no networks"),
+    ],
+)
+def test_an_ensemble_of_unlike_networks_is_refused(toy, configs, message):
+    with pytest.raises(ParameterError, match=message):
+        train_ensemble(toy, configs)
 
 
 def test_a_checkpoint_of_another_config_is_refused(toy, tmp_path):
