@@ -28,6 +28,7 @@ SETTINGS = (
     {"MKL_CBWR": "COMPATIBLE"},
     {"MKL_CBWR": "AVX2"},
     {"ATEN_CPU_CAPABILITY": "avx2", "MKL_CBWR": "AVX2"},
+    {"ATEN_CPU_CAPABILITY": "avx2", "MKL_CBWR": "AVX2,STRICT"},
 )
 
 

@@ -402,3 +402,10 @@ def obstacle_cells(world, g):
             continue
         cells.append(c)
     return np.array(cells)
+
+
+def displacement_angle(vx, vy):
+    """Twin of sensing.displacement_angle: math.atan2 per element, 0 where (0, 0)."""
+    return [
+        math.atan2(y, x) if (x != 0.0 or y != 0.0) else 0.0 for x, y in zip(vx, vy, strict=True)
+    ]

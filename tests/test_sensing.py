@@ -1,11 +1,20 @@
 """The sensing kernel against the plain-Python twin of Table 1, on random worlds."""
 
+import math
+
 import numba as nb
 import numpy as np
 import pytest
+import reference
 from reference import features
 
-from swarmcore.sensing import N_FEATURES, fitness_and_target, fitness_and_targets, sense
+from swarmcore.sensing import (
+    N_FEATURES,
+    displacement_angle,
+    fitness_and_target,
+    fitness_and_targets,
+    sense,
+)
 
 MEM = 10
 
@@ -246,3 +255,16 @@ def test_fitness_pass_equals_the_pointwise_function(rng):
 @nb.njit(cache=False)
 def _fitness_pass(x, y, tx, ty, alive, fit, seen, scratch):
     fitness_and_targets(x, y, tx, ty, alive, 5.0, 40.0, 20.0, fit, seen, scratch)
+
+
+def test_the_displacement_angle_is_libms_atan2_on_every_row():
+    """Bitwise libm's (the twin's math.atan2), on displacements of every octant, axis, zero
+    and sizes from 1e-300 to 1e300."""
+    g = np.random.default_rng(8)
+    v = g.normal(size=(20000, 2)) * 10.0 ** g.integers(-300, 300, size=(20000, 1))
+    v[:8] = [[0.0, 0.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0], [-0.0, -3.0],
+             [-2.0, -0.0], [5e-324, 0.0]]  # fmt: skip
+    got = displacement_angle(v[:, 0].copy(), v[:, 1].copy())
+    want = np.array(reference.displacement_angle(v[:, 0].tolist(), v[:, 1].tolist()))
+    assert got.tobytes() == want.tobytes()
+    assert got[0] == 0.0 and got[2] == math.pi

@@ -7,11 +7,12 @@ comparison strategies, and the learned networks. Start with :func:`simulate`.
 
 from __future__ import annotations
 
-from . import kernel_cache
-from .codeprint import code_fingerprint
+from . import branches, kernel_cache
 
+branches.pin()  # before any module imports torch: its kernel branches are read then
 kernel_cache.configure()
 
+from .codeprint import code_fingerprint  # noqa: E402
 from .engine import Result, simulate  # noqa: E402
 from .errors import ParameterError  # noqa: E402
 from .world import World  # noqa: E402

@@ -110,7 +110,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from . import rng
+from . import branches, rng
 from .data import Dataset, Samples
 from .errors import ParameterError, WeightsError, one_line
 from .io import atomic_write
@@ -127,7 +127,7 @@ from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this mod
     learning_rate,
     parse_net_type,
 )
-from .sensing import F_VX, F_VY
+from .sensing import F_VX, F_VY, displacement_angle
 
 _log = logging.getLogger(__name__)
 
@@ -481,10 +481,10 @@ class TrainResult:
 def heading_reference(features: np.ndarray) -> np.ndarray:
     """The angle the ``"velocity"`` heading frame measures from, per feature row (float64):
     the direction of the robot's last displacement (Table 1's dims 2-3), 0 (+x) where the
-    robot did not move."""
-    vx = np.asarray(features[..., F_VX], np.float64)
-    vy = np.asarray(features[..., F_VY], np.float64)
-    return np.where((vx != 0.0) | (vy != 0.0), np.arctan2(vy, vx), 0.0)
+    robot did not move (:func:`swarmcore.sensing.displacement_angle`)."""
+    vx = np.ascontiguousarray(features[..., F_VX], np.float64)
+    vy = np.ascontiguousarray(features[..., F_VY], np.float64)
+    return displacement_angle(vx.ravel(), vy.ravel()).reshape(vx.shape)
 
 
 def targets(
@@ -808,6 +808,7 @@ def train_ensemble(
     if outs is not None and len(outs) != len(configs):
         raise ParameterError(f"train_ensemble: {len(outs)} outputs for {len(configs)} networks")
     _recipe(configs)
+    branches.check("training")
     config = configs[0]
     activation, sae = parse_net_type(config.net_type)
     device = torch.device(config.device or "cpu")

@@ -14,7 +14,6 @@ import os
 import platform
 import socket
 import subprocess
-import sys
 from collections.abc import Iterable, Mapping
 from datetime import UTC, datetime
 from pathlib import Path
@@ -127,21 +126,12 @@ def cpu_model(cpuinfo: str | os.PathLike = "/proc/cpuinfo") -> str | None:
 
 
 def _torch_cpu() -> dict[str, Any]:
-    """Which instruction-set branch torch's CPU kernels took, where the job used torch.
+    """Which kernel branches torch took (:func:`swarmcore.branches.state`), where the job used
+    torch: a network trained, or a learned cell run, on another branch gives other episodes.
+    Read only if the job has imported torch, so that the other jobs do not pay its import."""
+    from .branches import state
 
-    torch's float32 results differ in their last bits between branches (ATen's AVX2 and
-    AVX-512 kernels, MKL's code paths), and the simulation amplifies them: a network trained,
-    or a learned cell run, on another branch gives other episodes. Read only if the job has
-    imported torch, so that the other jobs do not pay its import.
-    """
-    torch = sys.modules.get("torch")
-    if torch is None:
-        return {}
-    return {
-        "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
-        "MKL_CBWR": os.environ.get("MKL_CBWR"),
-        "ATEN_CPU_CAPABILITY": os.environ.get("ATEN_CPU_CAPABILITY"),
-    }
+    return state()
 
 
 def write_provenance(path: str | os.PathLike, **record: Any) -> Path:

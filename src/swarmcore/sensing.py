@@ -376,5 +376,22 @@ def sense(
                 fme[i, F_RAND + k] = rnd[k, i]
 
 
+@nb.njit(cache=True)
+def displacement_angle(vx: np.ndarray, vy: np.ndarray) -> np.ndarray:
+    """The direction of each robot's last displacement (Table 1's dims 2-3), float64, 0 (+x)
+    where it did not move: libm's atan2, element by element.
+
+    Not numpy's arctan2: numpy has an AVX-512 branch of its own, which on the behaviour data
+    set gave other last bits than libm for 6.9% of the training rows, while its AVX2 branch
+    gave libm's on every row (1.26 M rows, 2026-12-20), so that the learned strategies'
+    decisions differed between AVX-512 and AVX2 hosts (tests/test_cross_cpu.py).
+    """
+    out = np.zeros(vx.size)
+    for i in range(vx.size):
+        if vx.flat[i] != 0.0 or vy.flat[i] != 0.0:
+            out[i] = math.atan2(vy.flat[i], vx.flat[i])
+    return out
+
+
 def empty_features(n_ep: int, n_rob: int) -> np.ndarray:
     return np.zeros((n_ep, n_rob, N_FEATURES), dtype=np.float64)
