@@ -38,6 +38,16 @@ rule all:
     localrule: True
 
 
+rule verify:
+    """This build against the reference build (reference/default/): identical, or each
+    differing cell with its test; the report shows the same verdict."""
+    input:
+        PLAN.verify.path("markdown"),
+    localrule: True
+    run:
+        print(open(input[0]).read())
+
+
 # One target rule per registry entry (swarmcore.plan.registry.TARGETS): `snakemake table4`.
 for target in TARGETS:
 

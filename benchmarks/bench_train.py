@@ -1,8 +1,15 @@
-"""Where a training step's time goes (§4.2.3's step: batch 500, Fig. 4's network, Adam).
+"""The batched trainer against one training per network, and where a step's time goes
+(§4.2.3's step: batch 500, Fig. 4's network, Adam).
 
-The trainings are the largest share of the default build (README, "Speed"). This script
-asks how far our step is from what the machine can do for the same arithmetic, in one run
-on one thread (as a training job runs):
+Without ``--breakdown``: for K = 1, 2, 4, 8, 10 (``--k``), K networks of one type trained as
+one ensemble (:func:`swarmcore.nets.train_ensemble`) against the same K networks trained one
+after another (:func:`swarmcore.nets.train`), in the same run, on one thread: the time per
+step of each network, the samples per second, and their ratio (the ensemble's weights are
+bitwise those of the one-by-one trainings, so this is the whole difference). Best of
+``--repeats``.
+
+With ``--breakdown``: how far our step is from what the machine can do for the same
+arithmetic, in one run on one thread (as a training job runs):
 
 * ``train``: :func:`swarmcore.nets.train` itself, supervised steps only, with its validation
   pass every ``eval_every`` steps and its checkpoints (``ms_per_step`` of its result);
@@ -16,7 +23,8 @@ on one thread (as a training job runs):
 Without ``--data`` the splits are random features of the default data set's sizes (the
 step's cost does not depend on the values; the validation pass depends on the split's size).
 
-    .venv/bin/python benchmarks/bench_train.py [--data dataset.npz] [--steps 1500] [--repeats 3]
+    .venv/bin/python benchmarks/bench_train.py [--k 1 2 4 8 10] [--steps 300] [--repeats 2]
+    .venv/bin/python benchmarks/bench_train.py --breakdown [--data dataset.npz] [--steps 1500]
 
 A measurement, not a test.
 """
@@ -33,7 +41,7 @@ import numpy as np
 import torch
 
 from swarmcore.data import Dataset, Samples, load_dataset
-from swarmcore.nets import FNN, LAYERS, _mse, flush_denormals, train
+from swarmcore.nets import FNN, LAYERS, _mse, flush_denormals, train, train_ensemble
 from swarmcore.recipe import TrainConfig
 
 BATCH = TrainConfig().batch
@@ -108,15 +116,56 @@ def gemm_step():  # noqa: ANN201
     return step, flops
 
 
+def ensembles(data: Dataset, args: argparse.Namespace) -> None:
+    """The K sweep: one line of JSON per K."""
+    kw = dict(
+        net_type=args.net_type, max_steps=args.steps, eval_every=args.steps, sae_steps=0,
+        lr_decay=args.steps / 4, heading_error="wrapped", heading_frame="velocity",
+    )  # fmt: skip
+    for k in args.k:
+        configs = [TrainConfig(seed=s, **kw) for s in range(k)]
+        batched, alone = [], []
+        for _ in range(args.repeats):
+            t0 = time.perf_counter()
+            train_ensemble(data, configs)
+            batched.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            for c in configs:
+                train(data, c)
+            alone.append(time.perf_counter() - t0)
+        b_ms = 1000.0 * min(batched) / args.steps / k  # per network and step
+        a_ms = 1000.0 * min(alone) / args.steps / k
+        print(json.dumps({
+            "K": k, "steps": args.steps, "batch": BATCH,
+            "ensemble_ms_per_network_step": round(b_ms, 3),
+            "one_by_one_ms_per_network_step": round(a_ms, 3),
+            "ensemble_samples_per_s": round(BATCH / b_ms * 1000.0),
+            "one_by_one_samples_per_s": round(BATCH / a_ms * 1000.0),
+            "speedup": round(a_ms / b_ms, 3),
+        }), flush=True)  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, help="a data set npz (default: random of its sizes)")
     ap.add_argument("--net-type", default="ReLU_NoSAE")
-    ap.add_argument("--steps", type=int, default=1500)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--breakdown", action="store_true", help="one step's parts instead")
+    ap.add_argument("--k", type=int, nargs="+", default=[1, 2, 4, 8, 10])
+    ap.add_argument("--steps", type=int, help="steps per training (default 300; 1500 broken down)")
+    ap.add_argument("--repeats", type=int, help="best of (default 2; 3 broken down)")
     args = ap.parse_args()
     torch.set_num_threads(1)
     data = load_dataset(args.data) if args.data else synthetic()
+    if not args.breakdown:
+        args.steps, args.repeats = args.steps or 300, args.repeats or 2
+        # the K sweep measures steps: a small validation split keeps its one pass negligible
+        few = np.arange(2000)
+        small = Dataset(
+            data.train, data.validation.take(few), data.test.take(few), data.mean, data.std, {}
+        )
+        ensembles(small if not args.data else data, args)
+        return
+    args.steps, args.repeats = args.steps or 1500, args.repeats or 3
     activation = "relu" if args.net_type.startswith("ReLU") else "selu"
     x = torch.from_numpy((data.train.features - data.mean) / data.std)
     y = torch.randn(x.shape[0], 2)

@@ -68,6 +68,15 @@ train:
   # Networks per type (the paper's 10 at paper scale).
   networks: 2
   threads: 1
+  # Which networks share a training job: network (one job each), type (a type's networks as
+  # one batched ensemble), all (every network in one job, type after type: one GPU). A
+  # schedule only: the weights are bitwise the same whichever (swarmcore/nets.py, Ensemble).
+  # One job per network keeps both cores busy from the start of the chain on 2 cores
+  # (docs/benchmarks.md, "Grouped trainings").
+  group: network
+  # Where the trainings run: cpu, or cuda (a GPU: other last bits than the CPU's, so the
+  # device is part of the trainings' keys; profiles/gpu).
+  device: cpu
   # swarmcore.nets.TrainConfig fields; the paper runs up to 1e6 steps (config/paper.yaml).
   # At this budget Eq. 3's decay is scaled to steps / 4 (of 60 k), so the rate anneals towards its
   # minimum within the run as it does over the paper's 1e6 steps, and the heading error is the

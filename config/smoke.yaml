@@ -25,6 +25,7 @@ dataset: {samples: 20000, first_samples: 800}
 train:
   types: [ReLU_NoSAE, SeLU_SAE]
   networks: 1
+  group: all  # the two types in one job: the grouped path runs in every smoke build
   config: {max_steps: 300, eval_every: 100, sae_steps: 50, batch: 100}
 table3: {maps: 4, runs_per_map: 5}
 evolve:

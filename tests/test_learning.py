@@ -246,3 +246,52 @@ def test_evolution_history_has_the_fresh_remeasurements_and_never_reports_the_re
         learning.evolve(
             spec("cma"), src, tmp_path / "w.pt", tmp_path / "h.csv", tmp_path / "s.json"
         )
+
+
+def test_a_group_job_gives_every_network_the_bytes_of_a_job_of_its_own(tmp_path):
+    """train.group is a schedule: the networks of one job (two types, one of them two
+    seeds) come out of it, through their own artefacts, as the same weights files as one
+    training each; the records are theirs."""
+    from swarmcore.data import save_dataset
+    from swarmcore.dataset import build_dataset
+    from swarmcore.nets import TrainConfig, train
+
+    data = build_dataset(3000, seed=21, workers=1)
+    path = save_dataset(data, tmp_path / "data.npz", compress=False)
+    recipe = {"max_steps": 40, "eval_every": 20, "sae_steps": 10, "batch": 100}
+    names = ["ReLU_NoSAE/0", "SeLU_SAE/0", "ReLU_NoSAE/1"]
+    spec = {"networks": names, "device": "cpu", **recipe}
+    records = learning.train_group(spec, path, tmp_path / "networks.pt", tmp_path / "t.json")
+    assert [r["network"] for r in records] == names
+    assert not list(tmp_path.glob("checkpoint-*"))
+    for name in names:
+        net_type, _, seed = name.partition("/")
+        one = {"network": name, "net_type": net_type, "seed": int(seed), **recipe}
+        out = tmp_path / f"{net_type}-{seed}.pt"
+        rec = learning.extract_network(one, tmp_path / "networks.pt", tmp_path / "t.json", out,
+                                       tmp_path / f"{net_type}-{seed}.json")  # fmt: skip
+        alone = train(data, TrainConfig(net_type=net_type, seed=int(seed), **recipe),
+                      out=tmp_path / "alone.pt")  # fmt: skip
+        assert out.read_bytes() == (tmp_path / "alone.pt").read_bytes(), name
+        assert rec["validation_error"] == alone.validation_error and rec["network"] == name
+        assert rec["ensemble"] == (2 if net_type == "ReLU_NoSAE" else 1)
+    with pytest.raises(ParameterError, match="'SeLU_SAE/3' is not among"):
+        learning.extract_network({"network": "SeLU_SAE/3"}, tmp_path / "networks.pt",
+                                 tmp_path / "t.json", out, tmp_path / "x.json")  # fmt: skip
+
+
+def test_a_networks_file_is_checked_as_a_weights_file_is(tmp_path):
+    from swarmcore.errors import WeightsError
+    from swarmcore.nets import load_networks, save_networks
+
+    torch.manual_seed(0)
+    w = Weights.from_network(FNN("relu"), np.zeros(30), np.ones(30))
+    save_networks(tmp_path / "n.pt", {"ReLU_NoSAE/0": w, "ReLU_NoSAE/1": w})
+    assert list(load_networks(tmp_path / "n.pt")) == ["ReLU_NoSAE/0", "ReLU_NoSAE/1"]
+    flat = torch.load(tmp_path / "n.pt", weights_only=True)
+    flat["ReLU_NoSAE/1/layers.2.weight"] = torch.zeros(3, 3)
+    torch.save(flat, tmp_path / "bad.pt")
+    with pytest.raises(WeightsError, match="network ReLU_NoSAE/1: tensor 'layers.2.weight' has"):
+        load_networks(tmp_path / "bad.pt")
+    with pytest.raises(ParameterError, match="is not '<type>/<seed>'"):
+        save_networks(tmp_path / "x.pt", {"plain": w})

@@ -243,6 +243,9 @@ def test_the_learning_chain_goes_first(fresh):
         a = st.get(rule, key)
         if rule == "train":
             return "chain train" if a.params["net_type"] == "ReLU_NoSAE" else "other train"
+        if rule == "ensemble":
+            chain = any(m.startswith("ReLU_NoSAE/") for m in a.params["networks"])
+            return "chain ensemble" if chain else "other ensemble"
         if rule == "evolve":
             return f"evolve {a.params['optimiser']}"
         if rule != "cell":
@@ -259,9 +262,11 @@ def test_the_learning_chain_goes_first(fresh):
         prio.setdefault(kind(rule, key), set()).add(p)
     assert all(len(v) == 1 for v in prio.values()), prio
     p = {k: v.pop() for k, v in prio.items()}
-    chain = ["dataset", "chain train", "chain table3", "select", "evolve gfwa", "rnse cell"]
+    chain = ["dataset", "chain ensemble", "chain train", "chain table3", "select", "evolve gfwa"]
+    chain.append("rnse cell")
     assert [p[k] for k in chain] == sorted((p[k] for k in chain), reverse=True)
-    rest = ["other train", "other table3", "evolve sep-cma", "rns cell", "hand cell"]
+    rest = ["other ensemble", "other train", "other table3", "evolve sep-cma", "rns cell"]
+    rest.append("hand cell")
     assert min(p[k] for k in chain) > max(p[k] for k in rest)
     assert [p[k] for k in rest] == sorted((p[k] for k in rest), reverse=True)
     assert p["hand cell"] < p["rns cell"]

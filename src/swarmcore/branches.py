@@ -105,6 +105,22 @@ def state() -> dict[str, Any]:
     }
 
 
+def host_kind() -> str:
+    """This CPU as our notes name it: model, family, widest vector extension
+    ("AMD EPYC, family 26, AVX-512")."""
+    try:
+        info = open("/proc/cpuinfo").read()  # noqa: SIM115
+    except OSError:
+        return "unknown CPU"
+    first = {}
+    for line in info.splitlines():
+        key, _, value = line.partition(":")
+        first.setdefault(key.strip(), value.strip())
+    flags = f" {first.get('flags', '')} "
+    isa = "AVX-512" if " avx512f " in flags else "AVX2" if " avx2 " in flags else "no AVX2"
+    return f"{first.get('model name', '?')}, family {first.get('cpu family', '?')}, {isa}"
+
+
 def check(where: str) -> None:
     """Log a warning when this process should pin the branches but torch runs another one
     (torch ran a kernel before swarmcore was imported, or the CPU lacks AVX2): its learned

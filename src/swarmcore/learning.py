@@ -3,8 +3,9 @@
 Each function here is the body of one Snakemake rule (``workflow/rules/learning.smk``):
 
 * :func:`make_dataset`: PFSMS's behaviour data set (§4.2.1), :mod:`swarmcore.dataset`;
-* :func:`train_network`: one network of one type and seed (§4.2.2-4.2.3),
-  :func:`swarmcore.nets.train`, resumable from its checkpoint;
+* :func:`train_group`: a group of networks (§4.2.2-4.2.3) in one job, each type's as one
+  batched ensemble (:func:`swarmcore.nets.train_ensemble`), resumable from its checkpoint;
+  :func:`extract_network` gives each network its own artefact;
 * :func:`network_table`: Table 3, the errors and the simulated mI and dI of every network,
   averaged per type, beside the paper's;
 * :func:`select_network`: RNS, the ReLU_NoSAE network with the lowest simulated mI (§4.2.4);
@@ -47,7 +48,7 @@ _log = logging.getLogger(__name__)
 _TRAIN_META = ("network",)
 
 
-def train_config(spec: Mapping[str, Any], threads: int = 1) -> Any:
+def train_config(spec: Mapping[str, Any], threads: int = 1, device: str | None = None) -> Any:
     """The :class:`swarmcore.recipe.TrainConfig` of a train spec; unknown keys are refused."""
     from .recipe import TrainConfig
 
@@ -58,7 +59,7 @@ def train_config(spec: Mapping[str, Any], threads: int = 1) -> Any:
         raise ParameterError(
             f"train: unknown key {unknown[0]!r} (allowed: {', '.join(sorted(known))})"
         )
-    return TrainConfig(**cfg, threads=int(threads))
+    return TrainConfig(**cfg, threads=int(threads), device=device)
 
 
 # --------------------------------------------------------------------------------------------
@@ -88,30 +89,82 @@ def make_dataset(
     return ds.info
 
 
-def train_network(
+def train_group(
     spec: Mapping[str, Any],
     dataset: str | os.PathLike,
     out: str | os.PathLike,
     summary: str | os.PathLike,
-    checkpoint: str | os.PathLike | None = None,
     threads: int = 1,
-) -> dict[str, Any]:
-    """Train one network; a killed job resumes from ``checkpoint`` and ends with the same weights.
+) -> list[dict[str, Any]]:
+    """Train a group of networks in one job (``train.group``): per net type of ``spec``, its
+    seeds as one :class:`swarmcore.nets.Ensemble`, the types one after another.
 
-    ``spec`` holds TrainConfig's fields (net_type, seed, max_steps, ...). Writes the kept
-    network to ``out`` and its errors and history to ``summary`` (JSON). The checkpoint is
-    removed once both are written.
+    ``spec``: ``networks`` (names "<type>/<seed>"), ``device`` and TrainConfig's recipe
+    fields. Writes every kept network to ``out`` (:func:`swarmcore.nets.save_networks`) and
+    the trainings' records to ``summary`` (JSON, one per network, in ``networks``' order). A
+    killed job resumes from the checkpoint of the type it was training (``checkpoint-<type>.pt``
+    beside ``out``, removed with the type's end) and ends with the same weights. The weights
+    are bitwise those of one job per network: the grouping is a schedule, not a recipe.
     """
-    from .data import load_dataset
-    from .nets import train
+    import tempfile
 
-    config = train_config(spec, threads)
+    from .data import load_dataset
+    from .nets import load_weights, save_networks, train_ensemble
+
+    names = list(spec["networks"])
+    recipe = {k: v for k, v in spec.items() if k not in ("networks", "device")}
+    by_type: dict[str, list[int]] = {}
+    for name in names:
+        net_type, _, seed = name.partition("/")
+        by_type.setdefault(net_type, []).append(int(seed))
     data = load_dataset(dataset)
-    res = train(data, config, out=out, checkpoint=checkpoint)
-    record = {"network": spec.get("network"), **res.as_dict()}
+    folder = Path(out).parent
+    records: dict[str, dict[str, Any]] = {}
+    weights = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for net_type, seeds in by_type.items():
+            configs = [
+                train_config(
+                    {**recipe, "net_type": net_type, "seed": k}, threads, spec.get("device")
+                )
+                for k in seeds
+            ]
+            outs = [Path(tmp) / f"{net_type}-{k}.pt" for k in seeds]
+            checkpoint = folder / f"checkpoint-{net_type}.pt"
+            _log.info("training %s, seeds %s, as one ensemble", net_type, seeds)
+            results = train_ensemble(data, configs, outs=outs, checkpoint=checkpoint)
+            for k, path, res in zip(seeds, outs, results, strict=True):
+                name = f"{net_type}/{k}"
+                weights[name] = load_weights(path)
+                records[name] = {"network": name, **res.as_dict()}
+                _log.info(
+                    "%s: validation error %.5f at step %d of %d", name, res.validation_error,
+                    res.best_step, res.steps,
+                )  # fmt: skip
+            checkpoint.unlink(missing_ok=True)
+    save_networks(out, {n: weights[n] for n in names})
+    write_json(summary, [records[n] for n in names])
+    return [records[n] for n in names]
+
+
+def extract_network(
+    spec: Mapping[str, Any],
+    networks: str | os.PathLike,
+    trainings: str | os.PathLike,
+    out: str | os.PathLike,
+    summary: str | os.PathLike,
+) -> dict[str, Any]:
+    """One network of a group's training (``spec['network']``): its weights file, the same
+    bytes as a job of its own writes (:func:`swarmcore.nets.save_weights`), and its record."""
+    from .nets import load_networks, save_weights
+
+    name = spec["network"]
+    group = load_networks(networks)
+    if name not in group:
+        raise ParameterError(f"train: {name!r} is not among the group's {sorted(group)}")
+    record = next(r for r in json.loads(Path(trainings).read_text()) if r["network"] == name)
+    save_weights(out, group[name])
     write_json(summary, record)
-    if checkpoint is not None:
-        Path(checkpoint).unlink(missing_ok=True)
     return record
 
 

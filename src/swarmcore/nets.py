@@ -101,7 +101,7 @@ import logging
 import math
 import os
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -161,6 +161,9 @@ class MaskDropout(nn.Module):
         self.keep = float(keep)
         # one Generator, or one per network of an Ensemble (its inputs (K, rows, features))
         self.rng: np.random.Generator | list[np.random.Generator] | None = None
+        # on a GPU: masks drawn there, from this generator (one for an ensemble: host-drawn
+        # masks would cross the bus every step)
+        self.device_generator: torch.Generator | None = None
         # uint32 like the words (kept < 1 it fits): a uint64 threshold made the comparison
         # promote every word, 4x slower for the same mask
         self._threshold = np.uint32(min(round(self.keep * 2**32), 2**32 - 1))
@@ -168,6 +171,9 @@ class MaskDropout(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if not self.training or self.keep >= 1.0:
             return x
+        if x.device.type != "cpu" and self.device_generator is not None:
+            keep = torch.rand(x.shape, generator=self.device_generator, device=x.device) < self.keep
+            return x * keep * (1.0 / self.keep)
         if self.rng is None or x.device.type != "cpu":
             return nn.functional.dropout(x, 1.0 - self.keep, True)
         if isinstance(self.rng, list):  # an ensemble's: network k's rows from its own stream
@@ -326,44 +332,73 @@ def load_weights(path: str | os.PathLike) -> Weights:
         raise WeightsError(
             f"weights file {path}: holds a {type(obj).__name__}, not a dict of tensors"
         )
+    return _weights_of(obj, f"weights file {path}")
+
+
+def save_networks(path: str | os.PathLike, networks: Mapping[str, Weights]) -> Path:
+    """Several networks in one file (an ensemble job's output), by name ("ReLU_NoSAE/1"):
+    each network's tensors as :func:`save_weights` writes them, under ``<name>/``."""
+    flat: dict[str, torch.Tensor] = {}
+    for name, weights in networks.items():
+        if not name or "/" not in name:
+            raise ParameterError(f"save_networks: name {name!r} is not '<type>/<seed>'")
+        flat.update({f"{name}/{k}": v for k, v in weights.tensors().items()})
+    buf = io.BytesIO()
+    torch.save(flat, buf)
+    return atomic_write(path, lambda p: p.write_bytes(buf.getvalue()))
+
+
+def load_networks(path: str | os.PathLike) -> dict[str, Weights]:
+    """Read a file written by :func:`save_networks`, each network checked as
+    :func:`load_weights` checks one."""
+    path = Path(path)
+    obj = _read(path, "networks file")
+    if not isinstance(obj, dict) or not all(isinstance(k, str) for k in obj):
+        raise WeightsError(f"networks file {path}: not a dict of named tensors")
+    groups: dict[str, dict[str, Any]] = {}
+    for key, value in obj.items():
+        name, _, field_name = key.rpartition("/")
+        if not name:
+            raise WeightsError(f"networks file {path}: tensor {key!r} names no network")
+        groups.setdefault(name, {})[field_name] = value
+    if not groups:
+        raise WeightsError(f"networks file {path}: holds no network")
+    return {n: _weights_of(g, f"networks file {path}, network {n}") for n, g in groups.items()}
+
+
+def _weights_of(obj: dict[str, Any], where: str) -> Weights:
+    """The :class:`Weights` in a dict of tensors, every tensor checked; ``where`` names it."""
     for key, shape in _expected_shapes().items():
         if key not in obj:
-            raise WeightsError(f"weights file {path}: tensor {key!r} is missing")
+            raise WeightsError(f"{where}: tensor {key!r} is missing")
         t = obj[key]
         if not isinstance(t, torch.Tensor):
-            raise WeightsError(
-                f"weights file {path}: {key!r} is a {type(t).__name__}, not a tensor"
-            )
+            raise WeightsError(f"{where}: {key!r} is a {type(t).__name__}, not a tensor")
         if tuple(t.shape) != shape:
             raise WeightsError(
-                f"weights file {path}: tensor {key!r} has shape {list(t.shape)}, "
+                f"{where}: tensor {key!r} has shape {list(t.shape)}, "
                 f"the network of Fig. 4 needs {list(shape)}"
             )
         if key not in ("activation", "format"):
             if not t.is_floating_point():
-                raise WeightsError(
-                    f"weights file {path}: tensor {key!r} is {t.dtype}, not floating"
-                )
+                raise WeightsError(f"{where}: tensor {key!r} is {t.dtype}, not floating")
             if not bool(torch.isfinite(t).all()):
-                raise WeightsError(f"weights file {path}: tensor {key!r} holds NaN or inf")
+                raise WeightsError(f"{where}: tensor {key!r} holds NaN or inf")
     codes = {v: k for k, v in _ACTIVATION_CODE.items()}
     code = int(obj["activation"])
     if code not in codes:
-        raise WeightsError(
-            f"weights file {path}: activation code {code} is not known (0 relu, 1 selu)"
-        )
+        raise WeightsError(f"{where}: activation code {code} is not known (0 relu, 1 selu)")
     if int(obj["format"]) != _FORMAT:
-        raise WeightsError(f"weights file {path}: format {int(obj['format'])}, expected {_FORMAT}")
+        raise WeightsError(f"{where}: format {int(obj['format'])}, expected {_FORMAT}")
     if bool((obj["input_std"] <= 0).any()):
-        raise WeightsError(f"weights file {path}: tensor 'input_std' has values <= 0")
+        raise WeightsError(f"{where}: tensor 'input_std' has values <= 0")
     # Files written before the heading frame existed hold no such tensor: absolute headings.
     frame = obj.get("heading_frame", torch.tensor(0))
     if not isinstance(frame, torch.Tensor) or frame.shape != () or frame.is_floating_point():
-        raise WeightsError(f"weights file {path}: 'heading_frame' is not an integer scalar")
+        raise WeightsError(f"{where}: 'heading_frame' is not an integer scalar")
     if not 0 <= int(frame) < len(HEADING_FRAMES):
         raise WeightsError(
-            f"weights file {path}: heading frame code {int(frame)} is not known "
-            f"(0 absolute, 1 velocity)"
+            f"{where}: heading frame code {int(frame)} is not known (0 absolute, 1 velocity)"
         )
 
     def arr(key: str) -> np.ndarray:
@@ -391,9 +426,14 @@ class Policy:
     (checked in the tests): :func:`_layers` pads the smallest chunks (:data:`MIN_ROWS`).
     """
 
-    def __init__(self, weights: Weights, chunk: int = 2048) -> None:
+    def __init__(self, weights: Weights, chunk: int = 2048, device: str = "cpu") -> None:
         if chunk < 2:
             raise ParameterError(f"chunk={chunk} is out of range (an integer >= 2)")
+        if device not in ("cpu", "cuda"):
+            raise ParameterError(f"device={device!r} is not known (allowed: cpu, cuda)")
+        if device == "cuda" and not torch.cuda.is_available():
+            raise ParameterError(f"device='cuda': this torch ({torch.__version__}) sees no GPU")
+        self.device = torch.device(device)
         self.activation = weights.activation
         self.chunk = int(chunk)
         self.output_scale = np.asarray(weights.output_scale, np.float64)
@@ -407,20 +447,26 @@ class Policy:
             (np.asarray(w, np.float64), np.asarray(b, np.float64)) for w, b in rest
         ]
         # (in, out) contiguous: the layout addmm(b, x, W) reads fastest.
-        self.w = [torch.from_numpy(np.ascontiguousarray(w.T, np.float32)) for w, _ in mats]
-        self.b = [torch.from_numpy(b.astype(np.float32)) for _, b in mats]
+        dev = self.device
+        self.w = [torch.from_numpy(np.ascontiguousarray(w.T, np.float32)).to(dev) for w, _ in mats]
+        self.b = [torch.from_numpy(b.astype(np.float32)).to(dev) for _, b in mats]
         self.width = [w.shape[1] for w in self.w]
         self._bufs: list[torch.Tensor] = []
         self._x = torch.empty(0, self.w[0].shape[0])
 
     def _buffers(self, rows: int) -> list[torch.Tensor]:
         if not self._bufs or self._bufs[0].shape[0] < rows:
-            self._bufs = [torch.empty(rows, n) for n in self.width]
+            self._bufs = [torch.empty(rows, n, device=self.device) for n in self.width]
         return self._bufs
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         """Raw outputs (R, 2) for raw (un-normalised) float32 features (R, 30)."""
         r = x.shape[0]
+        if self.device.type != "cpu":  # one pass on the GPU: every row at once, then back
+            with torch.inference_mode():
+                h = x.to(self.device)
+                bufs = self._buffers(max(r, MIN_ROWS))
+                return _layers(h, self.w, self.b, bufs, self.activation).cpu()
         out = torch.empty(r, self.width[-1])
         bufs = self._buffers(max(min(self.chunk, r), MIN_ROWS))
         with torch.inference_mode(), flush_denormals():
@@ -812,6 +858,11 @@ def train_ensemble(
     config = configs[0]
     activation, sae = parse_net_type(config.net_type)
     device = torch.device(config.device or "cpu")
+    if device.type == "cuda" and not torch.cuda.is_available():
+        raise ParameterError(
+            f"device='cuda': this torch ({torch.__version__}) sees no CUDA device "
+            "(train.device: cpu, or a CUDA build of torch on a machine with a GPU)"
+        )
     ck_path = Path(checkpoint) if checkpoint is not None else None
     t_start = time.perf_counter()
     with _torch_settings(config.threads):
@@ -827,6 +878,11 @@ def train_ensemble(
         members = list(members)
         ens = Ensemble(list(nets)).to(device)
         ens.dropout.rng = [m.masks for m in members]
+        if device.type == "cuda":  # seeded from the members' mask streams' first words
+            seed = int(
+                np.bitwise_xor.reduce([int(m.masks.bit_generator.random_raw()) for m in members])
+            )
+            ens.dropout.device_generator = torch.Generator(device).manual_seed(seed % 2**63)
         phases: list[tuple[str, int]] = []  # (name, steps): "sae<k>" (layer k) or "supervised"
         if sae:
             phases += [(f"sae{k}", config.sae_steps) for k in range(len(LAYERS) - 2)]
@@ -853,6 +909,9 @@ def train_ensemble(
         def set_rng(state: list[dict[str, Any]]) -> None:
             for m, s in zip(members, state, strict=True):
                 m.set_rng_state(s)
+            gen = ens.dropout.device_generator
+            if gen is not None and resumed is not None and resumed.get("device_masks") is not None:
+                gen.set_state(resumed["device_masks"])
 
         while not all(m.done for m in members) and st["phase"] < len(phases):
             name, n_steps = phases[st["phase"]]
@@ -940,6 +999,7 @@ def train_ensemble(
                         "config": [c.identity() for c in configs], "data": _data_identity(data),
                         "model": ens.state_dict(), "members": [m.record() for m in members],
                         "rng": [m.rng_state() for m in members],
+                        "device_masks": _device_state(ens.dropout.device_generator),
                         "decoder": decs.state_dict() if decs is not None else {},
                         "optimizer": opt.state_dict(),
                     }  # fmt: skip
@@ -998,6 +1058,10 @@ def _log_progress(
     _log.info("%s step %d/%d%s; %.0f s left in the phase", phase, step, steps, errors, left)
 
 
+def _device_state(gen: torch.Generator | None) -> torch.Tensor | None:
+    return gen.get_state() if gen is not None else None
+
+
 def _normalised(data: Dataset, split: str, device: torch.device) -> torch.Tensor:
     x = (data.split(split).features - data.mean) / data.std
     return torch.from_numpy(x.astype(np.float32)).to(device)
@@ -1040,6 +1104,6 @@ def _sae_error(net: FNN, dec: nn.Linear, layer: int, x: torch.Tensor, rows: int 
 __all__ = [
     "FNN", "LAYERS", "KEEP_PROB", "NET_TYPES", "OUTPUT_SCALE", "Ensemble", "Policy",
     "TrainConfig", "TrainResult", "Weights", "WeightsError", "init_weights", "learning_rate",
-    "load_weights", "parse_net_type", "save_weights", "targets", "train", "train_ensemble",
-    "wrap",
+    "load_networks", "load_weights", "parse_net_type", "save_networks", "save_weights",
+    "targets", "train", "train_ensemble", "wrap",
 ]  # fmt: skip

@@ -71,7 +71,7 @@ class TrainConfig:
     heading_error: str = "plain"  # "plain" (pred - y) or "wrapped" (the angular difference)
     heading_frame: str = "absolute"  # one of HEADING_FRAMES
     threads: int = 1
-    device: str | None = None  # None: CUDA when present, else CPU
+    device: str | None = None  # None or "cpu": the CPU; "cuda": torch's first GPU
 
     def __post_init__(self) -> None:
         parse_net_type(self.net_type)
@@ -93,6 +93,8 @@ class TrainConfig:
             )
         if not self.heading_scale > 0:
             raise ParameterError(f"heading_scale={self.heading_scale} is out of range (> 0)")
+        if self.device not in (None, "cpu", "cuda"):
+            raise ParameterError(f"device={self.device!r} is not known (allowed: cpu, cuda)")
         if self.patience is not None and self.patience < 1:
             raise ParameterError(
                 f"patience={self.patience} is out of range (an integer >= 1 or None)"

@@ -110,6 +110,9 @@ def chain_priority(rule_name):
         a = artefact(rule_name, wildcards)
         if rule_name == "train":
             return CHAIN_PRIORITY["train"][a.params["net_type"] == config["select"]]
+        if rule_name == "ensemble":
+            types = {m.partition("/")[0] for m in a.params["networks"]}
+            return CHAIN_PRIORITY["train"][config["select"] in types]
         if rule_name == "evolve":
             first = a.params["optimiser"] == config["evolve"]["optimisers"][0]
             return CHAIN_PRIORITY["evolve"][first]

@@ -1,5 +1,5 @@
 # Stages 1 and 2 of the paper's framework (§4.2-4.3): the PFSMS behaviour data set, the
-# trainings of the four network types, Table 3 and the choice of RNS, then the evolution of
+# trainings of the four network types (grouped into jobs by train.group), Table 3 and the choice of RNS, then the evolution of
 # RNS's last layer into RNSE (Fig. 5). The networks are simulated by the sweeps' `cell` rule
 # (strategy mlp with the weights file as input). Keys, params and provenance as everywhere
 # (workflow/rules/common.smk); swarmcore.learning holds what each rule runs. The chain data set
@@ -28,21 +28,42 @@ rule dataset:
         "../scripts/dataset.py"
 
 
+rule ensemble:
+    """A group of networks (train.group) trained in one job, each type's as one batched
+    ensemble (§4.2.2-4.2.3); resumes from its checkpoint."""
+    input:
+        unpack(store_inputs("ensemble")),
+    output:
+        **store_outputs("ensemble"),
+    log:
+        store_log("ensemble"),
+    benchmark:
+        store_benchmark("ensemble")
+    priority: chain_priority("ensemble")
+    threads: config["train"]["threads"]
+    resources:
+        mem_mb=3000,
+        runtime=120,
+    params:
+        **store_params("ensemble"),
+    script:
+        "../scripts/ensemble.py"
+
+
 rule train:
-    """One network of one type and seed (§4.2.2-4.2.3); resumes from its checkpoint."""
+    """One network of one type and seed, out of its group's job: the artefact its Table-3
+    cells, RNS and the report read."""
     input:
         unpack(store_inputs("train")),
     output:
         **store_outputs("train"),
     log:
         store_log("train"),
-    benchmark:
-        store_benchmark("train")
     priority: chain_priority("train")
-    threads: config["train"]["threads"]
+    threads: 1
     resources:
-        mem_mb=3000,
-        runtime=120,
+        mem_mb=1000,
+        runtime=5,
     params:
         **store_params("train"),
     script:

@@ -51,6 +51,25 @@ rule publish_markdown:
         publish(input, output, log[0])
 
 
+rule verdict:
+    """This build's tables of the paper against the reference build's, cell by cell
+    (swarmcore.compare; reference/default/)."""
+    input:
+        unpack(store_inputs("verdict")),
+    output:
+        **store_outputs("verdict"),
+    log:
+        store_log("verdict"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        **store_params("verdict"),
+    script:
+        "../scripts/verdict.py"
+
+
 rule report_notebook:
     """The report: a papermill-run notebook with every table, figure and claim, as HTML."""
     input:

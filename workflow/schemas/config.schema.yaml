@@ -288,7 +288,7 @@ properties:
       is parsed); a field not given takes the paper's value.
     type: object
     additionalProperties: false
-    required: [types, networks, threads, config]
+    required: [types, networks, threads, group, device, config]
     properties:
       types:
         description: Network types (§4.2.3), each once.
@@ -309,6 +309,17 @@ properties:
         type: integer
         minimum: 1
         maximum: 64
+      group:
+        description: >
+          Which networks share a training job: network (one job each), type (a type's
+          networks as one batched ensemble), all (every network in one job, type after type).
+          The weights do not depend on it.
+        enum: [network, type, all]
+      device:
+        description: >
+          Where the trainings run: cpu, or cuda (torch's first GPU; other last bits than the
+          CPU's, so part of the trainings' keys).
+        enum: [cpu, cuda]
       config:
         description: >
           TrainConfig fields: max_steps, batch, lr_max, lr_min, lr_decay, eval_every, patience,

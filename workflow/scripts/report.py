@@ -25,6 +25,7 @@ with stage(snakemake) as params:
             "provenance": paths("provenance", relative=True),
             "extra": paths("extra"),
             "readme": snakemake.input.readme,
+            "verdict": snakemake.input.get("verdict", ""),
             "config": params.spec["config"],
         },
         snakemake.output.notebook,

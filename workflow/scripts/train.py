@@ -1,22 +1,18 @@
-"""Adapter: one training (swarmcore.learning.train_network); a killed job resumes on rerun."""
+"""Adapter: one network out of its group's training (swarmcore.learning.extract_network)."""
 
 import logging
-from pathlib import Path
 
 from _stage import stage
 
 with stage(snakemake) as params:
-    from swarmcore.learning import train_network
+    from swarmcore.learning import extract_network
 
-    # Beside the outputs, not one of them: Snakemake keeps it when a job is killed.
-    checkpoint = Path(snakemake.output.weights).with_name("checkpoint.pt")
-    rec = train_network(
+    rec = extract_network(
         params.spec,
-        snakemake.input.dataset,
+        snakemake.input.networks,
+        snakemake.input.trainings,
         snakemake.output.weights,
         snakemake.output.summary,
-        checkpoint=checkpoint,
-        threads=snakemake.threads,
     )
     logging.info(
         "validation error %.5f at step %d of %d, %.1f s",

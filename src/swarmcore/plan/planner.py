@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import store
+from ..compare import REFERENCE, comparable_config
 from ..errors import ConfigError, ParameterError
 from ..metrics import TESTED, order, setting_value, without_obstacles
 from ..world import World
@@ -40,6 +41,7 @@ class Plan:
     figures: dict[str, store.Artefact] = field(default_factory=dict)
     markdown: dict[str, store.Artefact] = field(default_factory=dict)
     report: store.Artefact | None = None
+    verify: store.Artefact | None = None
     targets: dict[str, list[str]] = field(default_factory=dict)
     #: The artefact behind each published file of :attr:`targets`.
     sources: dict[str, store.Artefact] = field(default_factory=dict)
@@ -210,6 +212,10 @@ class Planner:
         }
         if strategy in self.learned and weights is None:
             weights = self.learned[strategy]
+        if weights is not None and self.config["train"].get("device", "cpu") != "cpu":
+            # the network's forward pass where it was trained (the simulation stays on the CPU)
+            device = self.config["train"]["device"]
+            params["strategy_params"] = {**params["strategy_params"], "device": device}
         return self.add("cell", params, {} if weights is None else {"weights": weights}, seeds)
 
     def title(self, text: str) -> str:
@@ -241,19 +247,40 @@ class Planner:
             },
         )
         tr = config["train"]
+        recipe = dict(tr["config"])
+        names = [(t, k) for t in tr["types"] for k in range(int(tr["networks"]))]
+        # train.group: which networks share a job (swarmcore.learning.train_group); the
+        # weights do not depend on it (swarmcore.nets.Ensemble), only the schedule does.
+        group_of = {
+            "network": lambda t, k: f"{t}/{k}", "type": lambda t, k: t, "all": lambda t, k: "all",
+        }[tr.get("group", "network")]  # fmt: skip
+        groups: dict[str, list[str]] = {}
+        for t, k in names:
+            groups.setdefault(group_of(t, k), []).append(f"{t}/{k}")
+        seeds_note = "initial weights, batches, dropout: swarmcore.rng stream (seed, 30)"
+        jobs = {
+            g: self.add(
+                "ensemble",
+                {"networks": members, "device": tr.get("device", "cpu"), **recipe},
+                {"dataset": ds},
+                seeds={
+                    "seeds": [int(m.partition("/")[2]) for m in members],
+                    "derivation": seeds_note,
+                },
+            )
+            for g, members in groups.items()
+        }
         trainings = [
             self.add(
                 "train",
-                {"network": f"{net_type}/{k}", "net_type": net_type, "seed": k, **tr["config"]},
-                {"dataset": ds},
-                seeds={
-                    "seed": k,
-                    "derivation": "initial weights, batches, dropout: "
-                    "swarmcore.rng stream (seed, 30)",
+                {"network": f"{t}/{k}", "net_type": t, "seed": k, **recipe},
+                {
+                    "networks": store.Output(jobs[group_of(t, k)], "weights"),
+                    "trainings": store.Output(jobs[group_of(t, k)], "summary"),
                 },
+                seeds={"seed": k, "derivation": seeds_note},
             )
-            for net_type in tr["types"]
-            for k in range(int(tr["networks"]))
+            for t, k in names
         ]
         t3 = config["table3"]
         eps = {"maps": int(t3["maps"]), "runs_per_map": int(t3["runs_per_map"]), "first_map": 0}
@@ -467,6 +494,7 @@ class Planner:
             if item.figure:
                 figures.append(item.name)
             tables.extend(extra)
+        p.verify = self.verify()
         p.report = self.report()
         for t in reg.TARGETS:
             tables, figures = published.get(t.name, ([], []))
@@ -480,14 +508,29 @@ class Planner:
             p.sources.update(sources)
         return p
 
+    def _paper(self, d: Mapping[str, store.Artefact]) -> dict[str, store.Artefact]:
+        """The entries of ``d`` that belong to the paper's targets (not those beyond it)."""
+        beyond = [i.name for t in reg.TARGETS if t.beyond for i in t.items]
+        return {n: a for n, a in sorted(d.items()) if n not in beyond}
+
+    def verify(self) -> store.Artefact:
+        """This build's published tables of the paper against the reference build's
+        (:mod:`swarmcore.compare`, ``reference/default/``), cell by cell."""
+        tables = {n: store.Output(a, "table") for n, a in self._paper(self.plan.tables).items()}
+        ref = Path(self.repo) / REFERENCE
+        files = sorted(f.name for f in ref.glob("*")) if ref.is_dir() else []
+        inputs: dict[str, Any] = {
+            "tables": [tables[n] for n in sorted(tables)],
+            "reference": [store.Source.of(f"{REFERENCE}/{f}", base=self.repo) for f in files],
+        }
+        params = {"names": sorted(tables), "config": comparable_config(self.config)}
+        return self.add("verdict", params, inputs)
+
     def report(self) -> store.Artefact:
         """The report: every published table and figure of the paper's targets, and the
         claims (the targets beyond the paper are left out)."""
         p = self.plan
-        beyond = [i.name for t in reg.TARGETS if t.beyond for i in t.items]
-
-        def paper(d: Mapping[str, store.Artefact]) -> dict[str, store.Artefact]:
-            return {n: a for n, a in sorted(d.items()) if n not in beyond}
+        paper = self._paper
 
         p_tables, p_figures = paper(p.tables), paper(p.figures)
         tables = {n: store.Output(a, "table") for n, a in p_tables.items()}
@@ -508,6 +551,8 @@ class Planner:
             names = sorted(d)
             params["names"][group] = names
             inputs[group] = [d[n] for n in names]
+        if p.verify is not None:
+            inputs["verdict"] = store.Output(p.verify, "markdown")
         inputs["notebook"] = store.Source.of("workflow/notebooks/report.ipynb", base=self.repo)
         inputs["readme"] = store.Source.of("README.md", base=self.repo)
         params["config"] = {

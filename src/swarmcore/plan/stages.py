@@ -78,8 +78,13 @@ STAGES: dict[str, Stage] = {
         "dataset.py",
         {"dataset": "dataset.npz", "summary": "summary.json"},
     ),
+    "ensemble": Stage(
+        ("swarmcore.learning:train_group",),
+        "ensemble.py",
+        {"weights": "networks.pt", "summary": "trainings.json"},
+    ),
     "train": Stage(
-        ("swarmcore.learning:train_network",),
+        ("swarmcore.learning:extract_network",),
         "train.py",
         {"weights": "weights.pt", "summary": "training.json"},
     ),
@@ -97,6 +102,11 @@ STAGES: dict[str, Stage] = {
         ("swarmcore.learning:evolve",),
         "evolve.py",
         {"weights": "weights.pt", "history": "history.csv", "summary": "summary.json"},
+    ),
+    "verdict": Stage(
+        ("swarmcore.compare:verify",),
+        "verdict.py",
+        {"table": "verify.csv", "markdown": "verdict.md"},
     ),
     "evolution_figure": Stage(
         ("swarmcore.plots:evolution_figure",),

@@ -34,7 +34,9 @@ class MLP(Strategy):
     """The network strategy. ``weights``: a weights file (or a :class:`~swarmcore.nets.Weights`)."""
 
     name: ClassVar[str] = "mlp"
-    defaults: ClassVar[dict[str, Any]] = {"weights": None, "chunk": 2048, "threads": 1}
+    defaults: ClassVar[dict[str, Any]] = {
+        "weights": None, "chunk": 2048, "threads": 1, "device": "cpu",
+    }  # fmt: skip
     initial_state: ClassVar[int] = DIFFUSION
 
     def __post_init__(self) -> None:
@@ -50,6 +52,8 @@ class MLP(Strategy):
         threads = self.params["threads"]
         if not isinstance(threads, int) or threads < 1:
             raise ParameterError(f"threads={threads!r} is out of range (an integer >= 1)")
+        if self.params["device"] not in ("cpu", "cuda"):
+            raise ParameterError(f"device={self.params['device']!r} is not known (cpu, cuda)")
         self._policy: Policy | None = None
 
     def __getstate__(self) -> dict[str, Any]:
@@ -60,13 +64,17 @@ class MLP(Strategy):
     def policy(self) -> Policy:
         import torch
 
+        from .. import branches
         from ..nets import Policy
 
         threads = self.params["threads"]
         if torch.get_num_threads() != threads:  # also after numba reset it (numba#9387)
             torch.set_num_threads(threads)
         if self._policy is None:
-            self._policy = Policy(self.weights, chunk=int(self.params["chunk"]))
+            self._policy = Policy(
+                self.weights, chunk=int(self.params["chunk"]), device=self.params["device"]
+            )
+            branches.check("the mlp strategy")
         return self._policy
 
     def decide(self, step: Step) -> None:

@@ -1,0 +1,109 @@
+"""verify: a build's tables against the reference build's, cell by cell (swarmcore.compare)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pandas as pd
+import pytest
+
+from swarmcore.compare import comparable_config, compare_table, verify, write_reference
+
+ROWS = pd.DataFrame(
+    {
+        "strategy": ["pfsms", "rns"], "setting": ["population", "population"], "value": [50, 50],
+        "episodes": [1000, 1000], "mI": [153.016, 163.822], "dI": [40.0, 50.0],
+        "paper_mI": [152.3, 161.1],
+    }
+)  # fmt: skip
+
+
+def _with(**cells: float) -> pd.DataFrame:
+    df = ROWS.copy()
+    for key, v in cells.items():
+        row, col = key.split("__")
+        df.loc[int(row), col] = v
+    return df
+
+
+def test_identical_tables_have_no_differing_cell():
+    assert compare_table("table4", ROWS, ROWS.copy()) == []
+
+
+def test_an_mi_difference_comes_with_its_standard_error_and_test():
+    # 163.822 against 163.0 with dI 50 on 1000 episodes each: se = 50 * sqrt(2/1000)
+    cells = compare_table("table4", _with(**{"1__mI": 163.0}), ROWS)
+    (c,) = cells
+    assert (c["row"], c["column"]) == ("rns/population/50", "mI")
+    assert c["difference"] == pytest.approx(163.0 - 163.822)
+    assert c["se"] == pytest.approx(50.0 * math.sqrt(2 / 1000))
+    z = (163.0 - 163.822) / c["se"]
+    assert c["p"] == pytest.approx(math.erfc(abs(z) / math.sqrt(2)))
+    assert 0.5 < c["p"] < 0.8
+
+
+def test_a_row_count_or_column_change_is_one_finding():
+    (c,) = compare_table("t", ROWS.iloc[:1], ROWS)
+    assert c["note"] == "columns or rows differ"
+
+
+def _reference(tmp_path, config):
+    ref = tmp_path / "reference"
+    ref.mkdir()
+    ROWS.to_csv(ref / "table4.csv", index=False)
+    manifest = {"commit": "abc1234", "host": "AMD EPYC, family 26, AVX-512", "made": "x",
+                "config": comparable_config(config)}  # fmt: skip
+    (ref / "manifest.json").write_text(json.dumps(manifest))
+    return [ref / "table4.csv", ref / "manifest.json"]
+
+
+@pytest.mark.parametrize(
+    ("ours", "verdict"),
+    [
+        (ROWS, "identical"),
+        (_with(**{"1__mI": 163.5}), "within noise"),  # p ~ 0.9
+        (_with(**{"1__mI": 175.0}), "differs"),  # z ~ 5
+        (_with(**{"0__episodes": 999}), "within noise"),  # 0.1% off
+        (_with(**{"0__episodes": 500}), "differs"),
+        (_with(**{"0__strategy": "PFSMS"}), "differs"),
+    ],
+)
+def test_the_verdict_of_a_table(tmp_path, ours, verdict):
+    config = {"seed": 0, "workers": 1, "train": {"threads": 1, "group": "network", "networks": 2}}
+    ref = _reference(tmp_path, config)
+    ours.to_csv(tmp_path / "ours.csv", index=False)
+    out = verify([tmp_path / "ours.csv"], ["table4"], ref, comparable_config(config),
+                 tmp_path / "v.csv", tmp_path / "v.md")  # fmt: skip
+    assert out == {"table4": verdict}
+    assert f"| table4 | {verdict} |" in (tmp_path / "v.md").read_text()
+    assert len(pd.read_csv(tmp_path / "v.csv")) == (0 if verdict == "identical" else 1)
+
+
+def test_schedule_keys_do_not_make_a_config_another(tmp_path):
+    config = {"seed": 0, "workers": 1, "train": {"threads": 1, "group": "network", "networks": 2}}
+    ref = _reference(tmp_path, config)
+    ROWS.to_csv(tmp_path / "ours.csv", index=False)
+    args = ([tmp_path / "ours.csv"], ["table4"], ref)
+    outs = (tmp_path / "v.csv", tmp_path / "v.md")
+    scheduled = {"seed": 0, "workers": 2, "train": {"threads": 4, "group": "all", "networks": 2}}
+    assert verify(*args, comparable_config(scheduled), *outs) == {"table4": "identical"}
+    other = {"seed": 0, "workers": 1, "train": {"threads": 1, "group": "network", "networks": 3}}
+    verdict = verify(*args, comparable_config(other), *outs)
+    assert verdict == {"table4": "not comparable (another config)"}
+    assert "nothing is compared" in (tmp_path / "v.md").read_text()
+    # no reference at all: said, not an error
+    assert verify(*args[:2], [], comparable_config(config), *outs) == {
+        "table4": "not comparable (another config)"
+    }
+
+
+def test_write_reference_copies_the_named_tables_and_records_the_config(tmp_path):
+    (tmp_path / "results" / "tables").mkdir(parents=True)
+    ROWS.to_csv(tmp_path / "results" / "tables" / "table4.csv", index=False)
+    ROWS.to_csv(tmp_path / "results" / "tables" / "beyond.csv", index=False)
+    out = write_reference(tmp_path / "results", {"workers": 2, "seed": 0}, ["table4"], "abc",
+                          tmp_path / "ref")  # fmt: skip
+    assert sorted(p.name for p in out.iterdir()) == ["manifest.json", "table4.csv"]
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["config"] == {"seed": 0} and manifest["commit"] == "abc"
