@@ -1,12 +1,13 @@
 # make all  : set up the environment, then regenerate the paper (snakemake --cores 2 all)
 # make test : set up the environment, then run the test suite
 # make test-cluster : the smoke build through SLURM on a local one-node cluster (root, Debian)
+# make verify : this build's tables against the reference build's (builds what is missing)
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: all test test-cluster setup lint bench clean
+.PHONY: all test test-cluster verify setup lint bench clean
 
 all: $(STAMP)
 	$(BIN)/snakemake --cores 2 all
@@ -15,6 +16,10 @@ test: $(STAMP)
 	$(BIN)/pytest -q
 
 setup: $(STAMP)
+
+# This build's tables against the reference build's (reference/default/), cell by cell.
+verify: $(STAMP)
+	$(BIN)/snakemake --cores 2 verify
 
 # Starts cluster/local-slurm.sh's cluster (installing slurm-wlm and munge if need be), builds
 # the smoke config locally and through profiles/slurm, compares them, stops the cluster.

@@ -31,7 +31,8 @@ from swarmcore.world import World
 
 def quick_network(path: Path, samples: int, steps: int) -> dict:
     from swarmcore.dataset import build_dataset
-    from swarmcore.nets import TrainConfig, train
+    from swarmcore.nets import TrainConfig
+    from swarmcore.training import train
 
     t0 = time.perf_counter()
     data = build_dataset(samples, seed=12345, workers=2)

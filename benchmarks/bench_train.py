@@ -2,8 +2,8 @@
 (§4.2.3's step: batch 500, Fig. 4's network, Adam).
 
 Without ``--breakdown``: for K = 1, 2, 4, 8, 10 (``--k``), K networks of one type trained as
-one ensemble (:func:`swarmcore.nets.train_ensemble`) against the same K networks trained one
-after another (:func:`swarmcore.nets.train`), in the same run, on one thread: the time per
+one ensemble (:func:`swarmcore.training.train_ensemble`) against the same K networks trained one
+after another (:func:`swarmcore.training.train`), in the same run, on one thread: the time per
 step of each network, the samples per second, and their ratio (the ensemble's weights are
 bitwise those of the one-by-one trainings, so this is the whole difference). Best of
 ``--repeats``.
@@ -11,7 +11,7 @@ bitwise those of the one-by-one trainings, so this is the whole difference). Bes
 With ``--breakdown``: how far our step is from what the machine can do for the same
 arithmetic, in one run on one thread (as a training job runs):
 
-* ``train``: :func:`swarmcore.nets.train` itself, supervised steps only, with its validation
+* ``train``: :func:`swarmcore.training.train` itself, supervised steps only, with its validation
   pass every ``eval_every`` steps and its checkpoints (``ms_per_step`` of its result);
 * ``validation``: one validation pass (the whole split) on its own, and what it adds per step;
 * ``bare``: forward with the dropout masks, plain MSE, backward, fused Adam, nothing else;
@@ -41,8 +41,9 @@ import numpy as np
 import torch
 
 from swarmcore.data import Dataset, Samples, load_dataset
-from swarmcore.nets import FNN, LAYERS, _mse, flush_denormals, train, train_ensemble
+from swarmcore.nets import FNN, LAYERS, flush_denormals
 from swarmcore.recipe import TrainConfig
+from swarmcore.training import _mse, train, train_ensemble
 
 BATCH = TrainConfig().batch
 SIZES = {"train": 962_959, "validation": 300_427, "test": 2_000}  # the default data set's

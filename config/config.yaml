@@ -70,7 +70,7 @@ train:
   threads: 1
   # Which networks share a training job: network (one job each), type (a type's networks as
   # one batched ensemble), all (every network in one job, type after type: one GPU). A
-  # schedule only: the weights are bitwise the same whichever (swarmcore/nets.py, Ensemble).
+  # schedule only: the weights are bitwise the same whichever (swarmcore/training.py, Ensemble).
   # One job per network keeps both cores busy from the start of the chain on 2 cores
   # (docs/benchmarks.md, "Grouped trainings").
   group: network
@@ -80,7 +80,7 @@ train:
   # swarmcore.nets.TrainConfig fields; the paper runs up to 1e6 steps (config/paper.yaml).
   # At this budget Eq. 3's decay is scaled to steps / 4 (of 60 k), so the rate anneals towards its
   # minimum within the run as it does over the paper's 1e6 steps, and the heading error is the
-  # wrapped angle: measured in swarmcore/nets.py's docstring (the plain error's cut at +-pi
+  # wrapped angle: measured in swarmcore/training.py's docstring (the plain error's cut at +-pi
   # bends the robots; /4 beat /8 and /3).
   # 57 k steps, not 30 k: RNS (ReLU_NoSAE seed 1) at 50 robots simulated at 169.6 against
   # 175.1 after 30 k (validation 0.0039 against 0.0043; PFSMS 153.0), at 25 robots 216.6.

@@ -54,7 +54,8 @@ def probe() -> dict[str, str]:
 
     import swarmcore
     from swarmcore.dataset import build_dataset
-    from swarmcore.nets import Policy, TrainConfig, load_weights, train_ensemble
+    from swarmcore.nets import Policy, TrainConfig, load_weights
+    from swarmcore.training import train_ensemble
 
     data = build_dataset(4000, seed=21, workers=1)
     out: dict[str, str] = {

@@ -254,7 +254,8 @@ def test_a_group_job_gives_every_network_the_bytes_of_a_job_of_its_own(tmp_path)
     training each; the records are theirs."""
     from swarmcore.data import save_dataset
     from swarmcore.dataset import build_dataset
-    from swarmcore.nets import TrainConfig, train
+    from swarmcore.nets import TrainConfig
+    from swarmcore.training import train
 
     data = build_dataset(3000, seed=21, workers=1)
     path = save_dataset(data, tmp_path / "data.npz", compress=False)

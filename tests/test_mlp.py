@@ -13,8 +13,9 @@ import swarmcore
 from swarmcore import cli
 from swarmcore.dataset import build_dataset
 from swarmcore.errors import WeightsError
-from swarmcore.nets import FNN, Policy, TrainConfig, Weights, load_weights, train
+from swarmcore.nets import FNN, Policy, TrainConfig, Weights, load_weights
 from swarmcore.strategies import REGISTRY, make, names
+from swarmcore.training import train
 
 
 @pytest.fixture(scope="module")

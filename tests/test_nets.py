@@ -27,12 +27,10 @@ from swarmcore.nets import (
     learning_rate,
     load_weights,
     save_weights,
-    stacked_linear,
     targets,
-    train,
-    train_ensemble,
     wrap,
 )
+from swarmcore.training import stacked_linear, train, train_ensemble
 
 
 def _toy_samples(n: int, seed: int) -> Samples:
@@ -197,7 +195,7 @@ def test_kill_and_resume_gives_identical_weights(
     with pytest.raises(_Kill):
         train(toy, cfg, out=tmp_path / "res.pt", checkpoint=ck, callback=kill)
     assert ck.exists() and not (tmp_path / "res.pt").exists()
-    with caplog.at_level("INFO", logger="swarmcore.nets"):
+    with caplog.at_level("INFO", logger="swarmcore.training"):
         res = train(toy, cfg, out=tmp_path / "res.pt", checkpoint=ck)
     # the last checkpoint before the kill: the step eval_every divides
     step = kill_step - kill_step % cfg.eval_every
@@ -217,7 +215,8 @@ def test_sigkilled_training_resumes_from_its_checkpoint(toy, tmp_path):
     ck, out = tmp_path / "ck.pt", tmp_path / "killed.pt"
     code = (
         "from swarmcore.data import load_dataset\n"
-        "from swarmcore.nets import TrainConfig, train\n"
+        "from swarmcore.nets import TrainConfig\n"
+        "from swarmcore.training import train\n"
         "import time\n"
         f"train(load_dataset({str(data)!r}), TrainConfig(**{cfg!r}), out={str(out)!r}, "
         f"checkpoint={str(ck)!r}, callback=lambda phase, step: time.sleep(0.02))\n"
@@ -396,7 +395,7 @@ def test_head_vector_is_the_output_layer():
 
 
 def test_wrapped_heading_error_is_the_angular_difference():
-    from swarmcore.nets import _difference
+    from swarmcore.training import _difference
 
     pred = torch.tensor([[0.99, 0.2], [-0.5, 0.0]])
     y = torch.tensor([[-0.99, 0.0], [0.5, 1.0]])  # headings / pi: 0.99 pi vs -0.99 pi
@@ -431,7 +430,7 @@ def test_training_follows_the_configured_decay(toy, tmp_path):
 
 
 def test_wrapped_heading_error_in_radians():
-    from swarmcore.nets import _difference
+    from swarmcore.training import _difference
 
     pred = torch.tensor([[3.0, 0.0], [-3.1, 1.0], [0.5, -1.0], [math.pi, 0.0]])
     y = torch.tensor([[-3.0, 0.0], [3.1, 0.0], [0.2, -1.0], [-math.pi, 0.0]])
@@ -465,7 +464,7 @@ def test_wrapped_errors_match_the_policy_headings(toy, tmp_path, frame):
 def test_the_wrapped_error_holds_the_heading_output_in_its_period(toy, tmp_path, monkeypatch):
     """Without the branch penalty a SELU network drifts across periods and never learns the
     heading (its error that of a uniform guess, 1/3); with it the output stays within [-4, 4]."""
-    import swarmcore.nets as nets
+    import swarmcore.training as training
 
     def heading_outputs(path):
         net = load_weights(path).network().eval()
@@ -475,7 +474,7 @@ def test_the_wrapped_error_holds_the_heading_output_in_its_period(toy, tmp_path,
 
     cfg = TrainConfig(net_type="SeLU_NoSAE", max_steps=800, eval_every=100, heading_error="wrapped")
     held = train(toy, cfg, out=tmp_path / "held.pt")
-    monkeypatch.setattr(nets, "_branch_penalty", lambda pred, period, bound: 0.0)
+    monkeypatch.setattr(training, "_branch_penalty", lambda pred, period, bound: 0.0)
     free = train(toy, cfg, out=tmp_path / "free.pt")
     assert held.per_output["validation"][0] < 0.02
     assert free.per_output["validation"][0] > 0.2
@@ -484,17 +483,17 @@ def test_the_wrapped_error_holds_the_heading_output_in_its_period(toy, tmp_path,
 
 
 def test_only_the_selu_networks_have_the_bound(toy, monkeypatch):
-    import swarmcore.nets as nets
+    import swarmcore.training as training
 
     seen: dict[str, set] = {}
-    real = nets._branch_penalty
+    real = training._branch_penalty
     net_type = {"now": ""}
 
     def spy(pred, period, bound):
         seen.setdefault(net_type["now"], set()).add(bound)
         return real(pred, period, bound)
 
-    monkeypatch.setattr(nets, "_branch_penalty", spy)
+    monkeypatch.setattr(training, "_branch_penalty", spy)
     for t in ("ReLU_NoSAE", "SeLU_NoSAE"):
         net_type["now"] = t
         train(toy, TrainConfig(net_type=t, max_steps=3, eval_every=3, heading_error="wrapped"))
@@ -553,7 +552,7 @@ def test_the_policy_decodes_the_velocity_frame(tmp_path):
 
 @pytest.mark.parametrize("activation", ["relu", "selu"])
 def test_error_pass_equals_the_module_in_eval_mode(activation):
-    from swarmcore.nets import _difference, _mse
+    from swarmcore.training import _difference, _mse
 
     torch.manual_seed(3)
     net = FNN(activation)

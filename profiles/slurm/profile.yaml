@@ -29,13 +29,19 @@ default-resources:
 # are ~2 h on one core; a cell of 1000 episodes is under 10 min on one core. Twice that,
 # since cluster nodes differ in speed.
 set-resources:
-  train:
+  # One job per network (train.group: network, the default config's), or with
+  # train.group: type 10 networks a job at the paper's scale: raise the runtime with the
+  # group, or give the job more threads (set-threads; the weights do not depend on them).
+  ensemble:
     runtime: 480
     mem_mb: 4000
-    # With a GPU partition and a CUDA build of torch, a training runs on the GPU (torch sees
-    # the device; README, "The paper's scale"): uncomment, naming that partition.
+    # With a GPU partition, a CUDA build of torch and config/gpu.yaml (train.device: cuda),
+    # the trainings run there: uncomment, naming that partition.
     # slurm_partition: gpu
     # gpu: 1
+  train:
+    runtime: 10
+    mem_mb: 1000
   evolve:
     runtime: 600
   cell:

@@ -2,7 +2,7 @@
 
 The reference is a copy of every published table's CSV of the paper's targets from one build
 of the default config (``reference/default/``, with ``manifest.json`` naming the commit, the
-host and the comparable config it was made with; ``python -m swarmcore.compare --write`` makes
+host and the comparable config it was made with; ``python -m swarmcore.plan.reference`` makes
 it from a build). A build of the same config on any host should match it to the last digit
 (docs/reproducibility.md). Where it does not, each differing cell is listed with its
 difference; for a mean iterations ``mI`` with its ``dI`` and ``episodes`` on the same row, also
@@ -200,39 +200,3 @@ def write_reference(
     }  # fmt: skip
     (out / "manifest.json").write_text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
     return out
-
-
-def main(argv: list[str] | None = None) -> None:
-    """``python -m swarmcore.compare --write [--configfile F ...]``: the build in results/ of
-    this checkout becomes the reference (run from the repository's root)."""
-    import argparse
-    import subprocess
-
-    import yaml
-
-    from .plan import plan
-
-    ap = argparse.ArgumentParser(description=main.__doc__)
-    ap.add_argument("--write", action="store_true", required=True)
-    ap.add_argument("--configfile", nargs="*", default=[])
-    args = ap.parse_args(argv)
-    config: dict[str, Any] = yaml.safe_load(Path("config/config.yaml").read_text())
-    for f in args.configfile:
-        _merge(config, yaml.safe_load(Path(f).read_text()))
-    names = plan(config).verify.params["names"]
-    commit = subprocess.run(
-        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
-    ).stdout.strip()
-    print(write_reference("results", config, names, commit))
-
-
-def _merge(into: dict[str, Any], over: Mapping[str, Any]) -> None:
-    for k, v in over.items():
-        if isinstance(v, Mapping) and isinstance(into.get(k), dict):
-            _merge(into[k], v)
-        else:
-            into[k] = v
-
-
-if __name__ == "__main__":
-    main()

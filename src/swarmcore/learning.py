@@ -4,7 +4,7 @@ Each function here is the body of one Snakemake rule (``workflow/rules/learning.
 
 * :func:`make_dataset`: PFSMS's behaviour data set (§4.2.1), :mod:`swarmcore.dataset`;
 * :func:`train_group`: a group of networks (§4.2.2-4.2.3) in one job, each type's as one
-  batched ensemble (:func:`swarmcore.nets.train_ensemble`), resumable from its checkpoint;
+  batched ensemble (:func:`swarmcore.training.train_ensemble`), resumable from its checkpoint;
   :func:`extract_network` gives each network its own artefact;
 * :func:`network_table`: Table 3, the errors and the simulated mI and dI of every network,
   averaged per type, beside the paper's;
@@ -97,7 +97,7 @@ def train_group(
     threads: int = 1,
 ) -> list[dict[str, Any]]:
     """Train a group of networks in one job (``train.group``): per net type of ``spec``, its
-    seeds as one :class:`swarmcore.nets.Ensemble`, the types one after another.
+    seeds as one :class:`swarmcore.training.Ensemble`, the types one after another.
 
     ``spec``: ``networks`` (names "<type>/<seed>"), ``device`` and TrainConfig's recipe
     fields. Writes every kept network to ``out`` (:func:`swarmcore.nets.save_networks`) and
@@ -109,7 +109,8 @@ def train_group(
     import tempfile
 
     from .data import load_dataset
-    from .nets import load_weights, save_networks, train_ensemble
+    from .nets import load_weights, save_networks
+    from .training import train_ensemble
 
     names = list(spec["networks"])
     recipe = {k: v for k, v in spec.items() if k not in ("networks", "device")}

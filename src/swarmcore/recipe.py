@@ -24,7 +24,7 @@ NET_TYPES = {
     "SeLU_SAE": ("selu", True),
 }
 #: Where the paper is silent: under the wrapped heading error, the bound on the heading
-#: output, in periods either side of 0, past which the loss grows (``nets._branch_penalty``);
+#: output, in periods either side of 0, past which the loss grows (``training._branch_penalty``);
 #: None: no bound. SELU networks without pre-training drift away from the principal period
 #: without it; ReLU networks do not, and are trained as without it (see ``swarmcore.nets``).
 HEADING_BOUND = {"relu": None, "selu": 2.0}

@@ -283,7 +283,7 @@ properties:
 
   train:
     description: >
-      Stage 1's trainings (paper §4.2.2-4.2.3, swarmcore.nets.train): 'networks' seeds of each
+      Stage 1's trainings (paper §4.2.2-4.2.3, swarmcore.training): 'networks' seeds of each
       of 'types'; 'config' holds swarmcore.nets.TrainConfig fields (checked when the workflow
       is parsed); a field not given takes the paper's value.
     type: object
@@ -323,7 +323,7 @@ properties:
       config:
         description: >
           TrainConfig fields: max_steps, batch, lr_max, lr_min, lr_decay, eval_every, patience,
-          sae_steps, heading_scale, heading_error, heading_frame (swarmcore/nets.py documents
+          sae_steps, heading_scale, heading_error, heading_frame (swarmcore/recipe.py documents
           each).
         type: object
         propertyNames:

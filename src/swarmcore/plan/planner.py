@@ -250,7 +250,7 @@ class Planner:
         recipe = dict(tr["config"])
         names = [(t, k) for t in tr["types"] for k in range(int(tr["networks"]))]
         # train.group: which networks share a job (swarmcore.learning.train_group); the
-        # weights do not depend on it (swarmcore.nets.Ensemble), only the schedule does.
+        # weights do not depend on it (swarmcore.training.Ensemble), only the schedule does.
         group_of = {
             "network": lambda t, k: f"{t}/{k}", "type": lambda t, k: t, "all": lambda t, k: "all",
         }[tr.get("group", "network")]  # fmt: skip
