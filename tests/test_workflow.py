@@ -398,8 +398,10 @@ def test_changing_the_population_list_reruns_only_population_sweeps(built, tmp_p
     )
     # one new population, with and without obstacles, per strategy; Table 4 and Fig. 9's table;
     # the change that Fig. 9's obstacles cause; Figs. 6, 7, 9; Table 4 and that change in
-    # Markdown; the report, which shows them all
+    # Markdown; the verdict against the reference build, which compares the tables; the
+    # report, which shows them all
     assert counts == {
+        "verdict": 1,
         "cell": 2 * len(SMOKE["strategies"]),
         "sweep_table": 2,
         "obstacle_effect": 1,
