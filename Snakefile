@@ -43,9 +43,13 @@ rule verify:
     differing cell with its test; the report shows the same verdict."""
     input:
         PLAN.verify.path("markdown"),
+    log:
+        "results/logs/verify.log",
     localrule: True
     run:
-        print(open(input[0]).read())
+        verdict = open(input[0]).read()
+        open(log[0], "w").write(verdict)
+        print(verdict)
 
 
 # One target rule per registry entry (swarmcore.plan.registry.TARGETS): `snakemake table4`.

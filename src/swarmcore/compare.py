@@ -159,11 +159,16 @@ def verify(
 SCHEDULE_KEYS = (("workers",), ("train", "threads"), ("train", "group"))
 
 
-def comparable_config(config: Mapping[str, Any]) -> dict[str, Any]:
-    """``config`` without the keys that choose a schedule, not a number
-    (:data:`SCHEDULE_KEYS`): two builds whose comparable configs are equal must agree."""
+def comparable_config(
+    config: Mapping[str, Any], beyond_sweeps: tuple[str, ...] = ()
+) -> dict[str, Any]:
+    """``config`` without what cannot change a table of the paper: the keys that choose a
+    schedule (:data:`SCHEDULE_KEYS`) and the lists of the sweeps beyond the paper
+    (``sweeps.<name>`` for ``beyond_sweeps``). Two builds whose comparable configs are equal
+    must agree on every table of the paper."""
     c = json.loads(json.dumps(config, default=str))
-    for path in SCHEDULE_KEYS:
+    paths = [*SCHEDULE_KEYS, *(("sweeps", name) for name in beyond_sweeps)]
+    for path in paths:
         node = c
         for k in path[:-1]:
             node = node.get(k, {}) if isinstance(node, dict) else {}

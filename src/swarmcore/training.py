@@ -381,11 +381,13 @@ def train_ensemble(
         members = list(members)
         ens = Ensemble(list(nets)).to(device)
         ens.dropout.rng = [m.masks for m in members]
-        if device.type == "cuda":  # seeded from the members' mask streams' first words
-            seed = int(
-                np.bitwise_xor.reduce([int(m.masks.bit_generator.random_raw()) for m in members])
-            )
-            ens.dropout.device_generator = torch.Generator(device).manual_seed(seed % 2**63)
+        if device.type == "cuda":
+            # On the GPU the masks are drawn there, from one generator for the ensemble seeded
+            # by its members' seeds: a GPU training's weights depend on its group (the group
+            # is part of the key; docs/reproducibility.md §1).
+            seeds = [c.seed for c in configs]
+            seed = int(rng.stream(seeds[0], _TRAIN_LABEL, 1, *seeds).integers(2**62))
+            ens.dropout.device_generator = torch.Generator(device=device).manual_seed(seed)
         phases: list[tuple[str, int]] = []  # (name, steps): "sae<k>" (layer k) or "supervised"
         if sae:
             phases += [(f"sae{k}", config.sae_steps) for k in range(len(LAYERS) - 2)]

@@ -16,6 +16,7 @@ from swarmcore.audit import publish  # noqa: E402
 from swarmcore.errors import ConfigError  # noqa: E402
 from swarmcore.plan import TARGETS, plan  # noqa: E402
 from swarmcore.plan.checks import check_config  # noqa: E402
+from swarmcore.plan.planner import group_types  # noqa: E402
 from swarmcore.plan.stages import STAGES  # noqa: E402
 
 # 2. The config against its schema (a misspelled key, a value out of its range, NaN or inf),
@@ -111,8 +112,8 @@ def chain_priority(rule_name):
         if rule_name == "train":
             return CHAIN_PRIORITY["train"][a.params["net_type"] == config["select"]]
         if rule_name == "ensemble":
-            types = {m.partition("/")[0] for m in a.params["networks"]}
-            return CHAIN_PRIORITY["train"][config["select"] in types]
+            on_chain = config["select"] in group_types(a.params["networks"])
+            return CHAIN_PRIORITY["train"][on_chain]
         if rule_name == "evolve":
             first = a.params["optimiser"] == config["evolve"]["optimisers"][0]
             return CHAIN_PRIORITY["evolve"][first]

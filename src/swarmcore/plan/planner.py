@@ -523,7 +523,7 @@ class Planner:
             "tables": [tables[n] for n in sorted(tables)],
             "reference": [store.Source.of(f"{REFERENCE}/{f}", base=self.repo) for f in files],
         }
-        params = {"names": sorted(tables), "config": comparable_config(self.config)}
+        params = {"names": sorted(tables), "config": comparable_config(self.config, BEYOND_SWEEPS)}
         return self.add("verdict", params, inputs)
 
     def report(self) -> store.Artefact:
@@ -559,6 +559,15 @@ class Planner:
             k: self.config[k] for k in ("maps", "runs_per_map", "strategies", "seed")
         }
         return self.add("report_notebook", params, inputs)
+
+
+#: The config lists of the sweeps beyond the paper (they change no table of the paper).
+BEYOND_SWEEPS = tuple(sw.config_list or sw.name for t in reg.TARGETS if t.beyond for sw in t.sweeps)
+
+
+def group_types(networks: list[str]) -> set[str]:
+    """The net types of a training group's networks ("<type>/<seed>" each)."""
+    return {name.partition("/")[0] for name in networks}
 
 
 def plan(

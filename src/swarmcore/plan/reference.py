@@ -12,8 +12,8 @@ from typing import Any
 
 import yaml
 
-from ..compare import write_reference
-from .planner import plan
+from ..compare import comparable_config, write_reference
+from .planner import BEYOND_SWEEPS, plan
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -27,7 +27,7 @@ def main(argv: list[str] | None = None) -> None:
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
     ).stdout.strip()
-    print(write_reference("results", config, names, commit))
+    print(write_reference("results", comparable_config(config, BEYOND_SWEEPS), names, commit))
 
 
 def _merge(into: dict[str, Any], over: Mapping[str, Any]) -> None:
