@@ -3,8 +3,9 @@
 
 Without ``--breakdown``: for K = 1, 2, 4, 8, 10 (``--k``), K networks of one type trained as
 one ensemble (:func:`swarmcore.training.train_ensemble`) against the same K networks trained one
-after another (:func:`swarmcore.training.train`), in the same run, on one thread: the time per
-step of each network, the samples per second, and their ratio (the ensemble's weights are
+after another (:func:`swarmcore.training.train`), in the same run, on one thread: the training
+loop's time per step of each network (its ``ms_per_step``, without the set-up both pay once
+per call), the samples per second, and their ratio (the ensemble's weights are
 bitwise those of the one-by-one trainings, so this is the whole difference). Best of
 ``--repeats``.
 
@@ -127,15 +128,11 @@ def ensembles(data: Dataset, args: argparse.Namespace) -> None:
         configs = [TrainConfig(seed=s, **kw) for s in range(k)]
         batched, alone = [], []
         for _ in range(args.repeats):
-            t0 = time.perf_counter()
-            train_ensemble(data, configs)
-            batched.append(time.perf_counter() - t0)
-            t0 = time.perf_counter()
-            for c in configs:
-                train(data, c)
-            alone.append(time.perf_counter() - t0)
-        b_ms = 1000.0 * min(batched) / args.steps / k  # per network and step
-        a_ms = 1000.0 * min(alone) / args.steps / k
+            # the training loop's own time per step (TrainResult.ms_per_step), without the
+            # set-up that both pay once per call (normalising the splits)
+            batched.append(train_ensemble(data, configs)[0].ms_per_step / k)
+            alone.append(sum(train(data, c).ms_per_step for c in configs) / k)
+        b_ms, a_ms = min(batched), min(alone)  # per network and step
         print(json.dumps({
             "K": k, "steps": args.steps, "batch": BATCH,
             "ensemble_ms_per_network_step": round(b_ms, 3),

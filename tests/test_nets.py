@@ -568,3 +568,14 @@ def test_error_pass_equals_the_module_in_eval_mode(activation):
         want = (_difference(net.eval()(x), y, 2.0 * math.pi).double() ** 2).mean(dim=0)
     assert got.dtype == torch.float64 and got.shape == (2,)
     np.testing.assert_allclose(got.numpy(), want.numpy(), rtol=1e-12)
+
+
+def test_an_unknown_or_absent_device_is_refused_in_one_line(toy):
+    with pytest.raises(ParameterError, match=r"device='tpu' is not known \(allowed: cpu, cuda\)"):
+        TrainConfig(device="tpu")
+    if torch.cuda.is_available():
+        pytest.skip("this machine has a GPU")
+    with pytest.raises(ParameterError, match="sees no CUDA device"):
+        train(toy, TrainConfig(max_steps=2, eval_every=1, device="cuda"))
+    with pytest.raises(ParameterError, match="sees no GPU"):
+        Policy(Weights.from_network(FNN("relu"), toy.mean, toy.std), device="cuda")
