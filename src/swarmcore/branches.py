@@ -15,7 +15,7 @@ of each, whatever the CPU:
   on every Intel CPU with AVX2; on other CPUs it takes its automatic branch instead, which on
   the AMD EPYC hosts we measured gives the AVX2 branch's bits (benchmarks/torch_branches.py).
   ``COMPATIBLE``, the one branch documented as the same on every vendor's CPU, made a
-  training step 2.3x slower (docs/reproducibility.md); the cross-CPU test
+  training step 1.3-2.5x slower (docs/reproducibility.md §2); the cross-CPU test
   (tests/test_cross_cpu.py) is what tells whether AVX2 holds on a new kind of host;
 * a fixed thread count per job (``TrainConfig.threads``, the ``mlp`` strategy's ``threads``),
   which MKL's reproducibility also assumes, recorded in each job's provenance.
