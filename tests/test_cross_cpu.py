@@ -131,14 +131,10 @@ if __name__ == "__main__":
         import numpy
         import torch
 
-        from swarmcore.provenance import cpu_model
+        from swarmcore.branches import host_kind
 
-        flags = Path("/proc/cpuinfo").read_text() if Path("/proc/cpuinfo").exists() else ""
-        kind = "AVX-512" if " avx512f" in flags else "AVX2" if " avx2" in flags else "no AVX2"
-        family = next((ln.split(":")[1].strip() for ln in flags.splitlines()
-                       if ln.startswith("cpu family")), "?")  # fmt: skip
         record = {
-            "made_on": f"{cpu_model()} family {family} ({kind}), {platform.machine()}",
+            "made_on": f"{host_kind()}, {platform.machine()}",
             "versions": {"torch": torch.__version__, "numpy": numpy.__version__,
                          "numba": numba.__version__},
             "hashes": _run_probe({}),

@@ -96,6 +96,7 @@ from .recipe import (  # noqa: F401 (re-exported: the recipe is part of this mod
     NET_TYPES,
     OUTPUT_SCALE,
     TrainConfig,
+    check_device,
     learning_rate,
     parse_net_type,
 )
@@ -401,8 +402,7 @@ class Policy:
     def __init__(self, weights: Weights, chunk: int = 2048, device: str = "cpu") -> None:
         if chunk < 2:
             raise ParameterError(f"chunk={chunk} is out of range (an integer >= 2)")
-        if device not in ("cpu", "cuda"):
-            raise ParameterError(f"device={device!r} is not known (allowed: cpu, cuda)")
+        check_device(device)
         if device == "cuda" and not torch.cuda.is_available():
             raise ParameterError(f"device='cuda': this torch ({torch.__version__}) sees no GPU")
         self.device = torch.device(device)

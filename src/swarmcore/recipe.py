@@ -53,6 +53,16 @@ def learning_rate(
     return lr_min + (lr_max - lr_min) * math.exp(-count / decay)
 
 
+#: Where torch runs a training or a network's forward pass.
+DEVICES = ("cpu", "cuda")
+
+
+def check_device(device: str) -> None:
+    """:class:`ParameterError` unless ``device`` is one of :data:`DEVICES`."""
+    if device not in DEVICES:
+        raise ParameterError(f"device={device!r} is not known (allowed: {', '.join(DEVICES)})")
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     """Everything that determines one training run (§4.2.2-4.2.3); defaults are the paper's."""
@@ -93,8 +103,8 @@ class TrainConfig:
             )
         if not self.heading_scale > 0:
             raise ParameterError(f"heading_scale={self.heading_scale} is out of range (> 0)")
-        if self.device not in (None, "cpu", "cuda"):
-            raise ParameterError(f"device={self.device!r} is not known (allowed: cpu, cuda)")
+        if self.device is not None:
+            check_device(self.device)
         if self.patience is not None and self.patience < 1:
             raise ParameterError(
                 f"patience={self.patience} is out of range (an integer >= 1 or None)"

@@ -300,8 +300,8 @@ def _new_member(config: TrainConfig, activation: str) -> tuple[_Member, FNN]:
     return member, net  # type: ignore[return-value]
 
 
-def _recipe(configs: list[TrainConfig]) -> dict[str, Any]:
-    """What the members of one ensemble must share: everything but the seed."""
+def _check_alike(configs: list[TrainConfig]) -> None:
+    """The members of one ensemble share everything but the seed, and their seeds differ."""
     base = {k: v for k, v in configs[0].identity().items() if k != "seed"}
     for c in configs[1:]:
         other = {k: v for k, v in c.identity().items() if k != "seed"}
@@ -311,7 +311,6 @@ def _recipe(configs: list[TrainConfig]) -> dict[str, Any]:
     seeds = [c.seed for c in configs]
     if len(set(seeds)) != len(seeds):
         raise ParameterError(f"an ensemble's networks need distinct seeds (given: {seeds})")
-    return base
 
 
 def train(
@@ -356,7 +355,7 @@ def train_ensemble(
         raise ParameterError("train_ensemble: no networks to train")
     if outs is not None and len(outs) != len(configs):
         raise ParameterError(f"train_ensemble: {len(outs)} outputs for {len(configs)} networks")
-    _recipe(configs)
+    _check_alike(configs)
     branches.check("training")
     config = configs[0]
     activation, sae = parse_net_type(config.net_type)

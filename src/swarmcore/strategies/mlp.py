@@ -42,6 +42,7 @@ class MLP(Strategy):
     def __post_init__(self) -> None:
         super().__post_init__()
         from ..nets import Weights, load_weights
+        from ..recipe import check_device
 
         w = self.params["weights"]
         if w is None:
@@ -52,8 +53,7 @@ class MLP(Strategy):
         threads = self.params["threads"]
         if not isinstance(threads, int) or threads < 1:
             raise ParameterError(f"threads={threads!r} is out of range (an integer >= 1)")
-        if self.params["device"] not in ("cpu", "cuda"):
-            raise ParameterError(f"device={self.params['device']!r} is not known (cpu, cuda)")
+        check_device(self.params["device"])
         self._policy: Policy | None = None
 
     def __getstate__(self) -> dict[str, Any]:
