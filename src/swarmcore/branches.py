@@ -13,7 +13,7 @@ of each, whatever the CPU:
 * ``MKL_CBWR=AVX2,STRICT``: MKL's conditional numerical reproducibility, AVX2 branch, strict
   mode (results independent of the arrays' alignment). MKL documents this branch as the same
   on every Intel CPU with AVX2; on other CPUs it takes its automatic branch instead, which on
-  the AMD EPYC hosts we measured gives the AVX2 branch's bits (benchmarks/torch_branches.py).
+  the AMD EPYC (Zen 5) host we measured gives the AVX2 branch's bits (benchmarks/torch_branches.py).
   ``COMPATIBLE``, the one branch documented as the same on every vendor's CPU, made a
   training step 1.3-2.5x slower (docs/reproducibility.md §2); the cross-CPU test
   (tests/test_cross_cpu.py) is what tells whether AVX2 holds on a new kind of host;
