@@ -5,7 +5,7 @@ process, as both are read when torch loads) and prints, per setting, the kernel 
 took and a hash of (a) a network's decisions on 20000 fixed rows and (b) its parameters after
 20 Adam steps on fixed data. Hashes that differ between settings mean that a host whose CPU
 takes another branch by default (AVX-512 against AVX2, Intel against AMD) trains and runs
-other networks, and so produces other learned-strategy numbers (README, "Across CPUs").
+other networks, and so produces other learned-strategy numbers (docs/reproducibility.md).
 
     .venv/bin/python benchmarks/torch_branches.py [--weights net.pt]
 

@@ -28,7 +28,7 @@ defaults:
   collect: 10
 # Spacing of the start grid (Fig. 2's "dot array"; the paper gives none). The first version of
 # docs/design.md §3 chose 2; 5 is ours: at 2 RPSO and A-RPSO's neighbourhoods hold most of a
-# large swarm and they flatten (README, "How we differ"). The data set's episodes start from the same grid.
+# large swarm and they flatten (docs/deviations.md). The data set's episodes start from the same grid.
 grid_spacing: 5.0
 # Obstacle cells (1 x 1) in the environment of Figs. 8 and 9.
 obstacles: 100
@@ -60,7 +60,7 @@ dataset:
   balance: subsample
   per_episode: 100
   # Beyond the paper: every robot's first decision from start grids of these populations,
-  # 64 k in all, added to the training split (swarmcore.dataset.first_decisions; README).
+  # 64 k in all, added to the training split (swarmcore.dataset.first_decisions; docs/deviations.md).
   first_samples: 64000
   first_robots: [16, 25, 36, 64, 81, 100, 144, 200]
 train:
@@ -86,7 +86,7 @@ train:
   # 175.1 after 30 k (validation 0.0039 against 0.0043; PFSMS 153.0), at 25 robots 216.6.
   # Not 60 k either, to fit the 60-min build (3000 fewer steps a network, ~75 s of the
   # build): the decay stays that of the 60 k run (60000 / 4), so these are its first 57 k
-  # steps, and RNS keeps its step-57000 network; chosen knowing that (README, "How we differ").
+  # steps, and RNS keeps its step-57000 network; chosen knowing that (docs/deviations.md).
   config:
     max_steps: 57000
     lr_decay: 15000
@@ -96,7 +96,7 @@ train:
     heading_frame: velocity
     # The validation error (300 k rows) every 3000 steps, not 1000: a pass cost 14% of a step's
     # time. RNS (ReLU_NoSAE/1) keeps its step-57000 network, so the published RNS and RNSE are
-    # those of every earlier build; of the 2000 / 4000 / 5000 grids none keeps it (README).
+    # those of every earlier build; of the 2000 / 4000 / 5000 grids none keeps it (docs/deviations.md).
     eval_every: 3000
     sae_steps: 2000
 # Episodes per network for Table 3 and the choice of RNS (the paper: 3000).

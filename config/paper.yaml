@@ -6,7 +6,7 @@
 # the paper's 1e6 steps with Eq. 3's own decay, 3000 episodes per network for Table 3, and
 # GFWA's fitness over 40 maps x 25 runs for 100 generations (1201 evaluations; the paper does
 # not print its budget). Expect days on 2 cores: run it on a cluster (profiles/slurm) or with
-# a GPU for the trainings (README, "Paper scale").
+# a GPU for the trainings (README, "The paper's scale").
 train:
   networks: 10
   config: {max_steps: 1000000, eval_every: 5000, sae_steps: 20000, lr_decay: 100000}

@@ -6,7 +6,7 @@
 #     snakemake --workflow-profile profiles/slurm all
 #
 # It assumes a file system shared by the submitting machine and every node, holding the
-# checkout (results/, .snakemake/) and the Python environment (README, "On a cluster").
+# checkout (results/, .snakemake/) and the Python environment (docs/cluster.md).
 # `make test-cluster` runs the smoke build through it on a one-node SLURM that
 # cluster/local-slurm.sh starts. A --workflow-profile replaces profiles/default (Snakemake
 # uses one workflow profile), so the safe defaults of that profile are repeated here.

@@ -432,8 +432,8 @@ def first_decisions(
     a start grid only in ~1/199 of its samples and never one of another size, while the sweeps
     start 25 to 200 robots from grids (Table 4). Without these samples our RNS left its start
     grid badly at 25 robots (mI 352.5 against PFSMS's 192.3; start grid of spacing 2, 30 k
-    training steps); with them 237.2, and 172.9 instead of 173.9 at 50 (README, "How we
-    differ"). ``samples`` are shared evenly among the populations (the first ones get the
+    training steps); with them 237.2, and 172.9 instead of 173.9 at 50 (docs/deviations.md,
+    "Stages 1 and 2"). ``samples`` are shared evenly among the populations (the first ones get the
     remainder); population k runs whole episodes on the consecutive maps of ``seed`` that
     follow the previous population's, from ``first_map`` on, so that they are maps of the
     training split only, and keeps its first samples in (map, robot) order.

@@ -38,7 +38,7 @@ class World:
     # but at 2 RPSO and A-RPSO flatten at large populations (from a 200-robot grid 28 wide a
     # robot still has ~136 neighbours at iteration 20, so all follow one best): at 5 their
     # population sweep deviates 5.3% / 4.3% from Table 4 on average instead of 10.1% /
-    # 10.4%, PFSMS 0.9% instead of 1.7% (README, "How we differ").
+    # 10.4%, PFSMS 0.9% instead of 1.7% (docs/deviations.md).
     grid_spacing: float = 5.0
     max_iters: int = 3000  # iteration cap; episodes that reach it are censored
     obstacles: int = 0  # 1 x 1 obstacle cells at random (Fig. 8-9)
