@@ -7,6 +7,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
 from conftest import REPO
 
 from swarmcore.errors import ConfigError
@@ -187,3 +188,36 @@ def test_the_schema_gives_every_strategy_parameter_a_range_its_default_lies_in()
 def test_a_strategy_parameter_out_of_its_range_is_refused(params, message):
     with pytest.raises(ConfigError, match=message):
         check_config({**_config(), "strategy_params": params}, SCHEMA)
+
+
+# --------------------------------------------------------------------------- config/README.md
+
+
+def test_the_config_readme_is_what_the_schema_and_configs_give():
+    from swarmcore.plan.configdoc import OUT, render
+
+    assert (REPO / OUT).read_text() == render(REPO), (
+        "config/README.md is stale: run python -m swarmcore.plan.configdoc"
+    )
+
+
+def test_the_config_readme_follows_an_edit_of_the_schema_or_an_overlay(tmp_path: Path):
+    from swarmcore.plan.configdoc import SCALES, SCHEMA, render
+
+    for rel in (SCHEMA, *map(Path, SCALES.values())):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(REPO / rel, tmp_path / rel)
+    schema = tmp_path / SCHEMA
+    schema.write_text(schema.read_text().replace("Maps per sweep cell", "Maps in one sweep cell"))
+    paper = tmp_path / SCALES["paper"]
+    paper.write_text(paper.read_text() + "maps: 80\n")
+    rows = {r.split(" | ")[0]: r.split(" | ") for r in render(tmp_path).splitlines()}
+    load = {s: yaml.safe_load((tmp_path / f).read_text()) for s, f in SCALES.items()}
+    maps = rows["| `maps`"]
+    assert maps[1:5] == ["integer [1, 10000]", f"`{load['default']['maps']}`",
+                         f"`{load['smoke']['maps']}`", "`80`"]  # fmt: skip
+    assert maps[5].startswith("Maps in one sweep cell")
+    # A key an overlay leaves alone has a blank column; one it sets (nested too), its value.
+    assert "runs_per_map" not in load["paper"] and rows["| `runs_per_map`"][4] == ""
+    steps = [load[s]["train"]["config"]["max_steps"] for s in ("default", "smoke", "paper")]
+    assert rows["| `train.config.max_steps`"][2:5] == [f"`{v}`" for v in steps]
