@@ -86,18 +86,18 @@ def test_the_strategy_pickles_without_torch_objects(weights_file):
 
 
 def test_cli_simulate_with_weights(weights_file, capsys):
-    argv = ["simulate", "--strategy", "mlp", "--weights", str(weights_file), "--maps", "2",
+    argv = ["simulate", "--strategy", "rns", "--weights", str(weights_file), "--maps", "2",
             "--runs-per-map", "1", "--targets", "3", "--workers", "2"]  # fmt: skip
     assert cli.main(argv) == 0
     out = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert out["strategy"] == "mlp" and out["episodes"] == 2
+    assert out["strategy"] == "rns" and out["episodes"] == 2
 
 
 def test_cli_bad_weights_is_one_line_and_exit_2(tmp_path, capsys):
     bad = tmp_path / "bad.pt"
     bad.write_bytes(b"PK\x03\x04 truncated")
     for path in (bad, tmp_path / "missing.pt"):
-        argv = ["simulate", "--strategy", "mlp", "--weights", str(path), "--maps", "1"]
+        argv = ["simulate", "--strategy", "rns", "--weights", str(path), "--maps", "1"]
         assert cli.main(argv) == 2
         err = capsys.readouterr().err.strip()
         assert "\n" not in err and str(path) in err and err.startswith("swarmcore: error:")

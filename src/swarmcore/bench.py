@@ -9,13 +9,14 @@ from __future__ import annotations
 
 import os
 import time
+from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from multiprocessing import get_context
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .engine import Episodes, run_episodes, warm_up
+from .engine import Episodes, Progress, run_episodes, run_episodes_reporting, warm_up
 from .strategies import REGISTRY, make
 from .world import World
 
@@ -26,17 +27,26 @@ if TYPE_CHECKING:
 def bench_strategy(
     name: str, *, robots: int = 50, targets: int = 10, maps: int = 40, runs_per_map: int = 25,
     workers: int = 2, repeats: int = 3, seed: int = 0,
+    report: Callable[[str], Progress] | None = None,
 ) -> dict:  # fmt: skip
-    """Best-of-``repeats`` robot-steps per second of one strategy, workers included."""
+    """Best-of-``repeats`` robot-steps per second of one strategy, workers included.
+
+    ``report(label)``, if given, makes the progress report of each run (the label names the
+    strategy and the run).
+    """
     strategy = make(name)
     world = World(robots=robots, targets=targets)
     warm_up(strategy, world)
     eps = Episodes.grid(seed, maps, runs_per_map)
     times = []
     steps = 0
-    for _ in range(repeats):
+    for k in range(repeats):
+        progress = None if report is None else report(f"{name} run {k + 1}/{repeats}: episodes")
         t0 = time.perf_counter()
-        iters, _ = run_episodes(strategy, world, eps, seed, workers)
+        if progress is None:
+            iters, _ = run_episodes(strategy, world, eps, seed, workers)
+        else:
+            iters, _ = run_episodes_reporting(strategy, world, eps, seed, workers, progress)
         times.append(time.perf_counter() - t0)
         steps = int(iters.sum()) * robots
     best = min(times)
@@ -53,10 +63,15 @@ def bench_strategy(
     }
 
 
-def run(strategies: list[str] | None = None, **kw) -> dict:
+def run(
+    strategies: list[str] | None = None,
+    report: Callable[[str], Progress] | None = None,
+    **kw: Any,
+) -> dict:
+    """:func:`bench_strategy` of each of ``strategies`` (default: the hand-written ones)."""
     names = strategies or sorted(n for n in REGISTRY if n != "mlp")
     before = [round(x, 2) for x in os.getloadavg()]
-    results = [bench_strategy(n, **kw) for n in names]
+    results = [bench_strategy(n, report=report, **kw) for n in names]
     return {
         "cpu_count": os.cpu_count(),
         "loadavg_before": before,

@@ -287,3 +287,133 @@ def simulate(
     iters, cens = run_episodes(strat, world, eps, seed, workers)
     seconds = time.perf_counter() - t0
     return Result(strat.name, world, eps.maps, eps.runs, iters, cens, seconds)
+
+
+# --- progress ---------------------------------------------------------------------------
+# Kept beside simulate and run_episodes rather than inside them: their code is part of every
+# cell's key (swarmcore.plan.stages), and a progress report changes no result.
+
+#: ``progress(done, total)``: episodes finished so far, of all; called in the calling process.
+Progress = Callable[[int, int], None]
+
+#: The finished-episodes counter a forked worker shares with its parent (see _share_counter).
+_finished_counter = None
+
+
+class _CountFinished:
+    """A recorder that reports, as they happen, how many episodes of its batch finished."""
+
+    def __init__(self, episodes: int, report: Callable[[int], None]) -> None:
+        self.episodes = episodes
+        self.report = report
+        self.done = 0
+
+    def __call__(self, step: Step) -> None:
+        # Rows of finished episodes are either compacted away or inactive, so the active
+        # ones are exactly the episodes still running.
+        self._reach(self.episodes - int(step.active.sum()))
+
+    def finish(self) -> None:
+        """All of them: those that ended in the last iteration, and those cut at the cap."""
+        self._reach(self.episodes)
+
+    def _reach(self, done: int) -> None:
+        if done > self.done:
+            self.report(done - self.done)
+            self.done = done
+
+
+def _share_counter(counter) -> None:  # noqa: ANN001 - a multiprocessing.Value
+    global _finished_counter
+    _finished_counter = counter
+
+
+def _add_finished(k: int) -> None:
+    with _finished_counter.get_lock():
+        _finished_counter.value += k
+
+
+def _counted_worker(args: tuple) -> tuple[np.ndarray, np.ndarray]:
+    strategy, world, episodes, seed = args
+    count = _CountFinished(len(episodes), _add_finished)
+    out = run_batch(strategy, world, episodes, seed, recorder=count)
+    count.finish()
+    return out
+
+
+def run_episodes_reporting(
+    strategy: Strategy,
+    world: World,
+    episodes: Episodes,
+    seed: int,
+    workers: int,
+    progress: Progress,
+    interval: float = 0.5,
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`run_episodes`, calling ``progress(done, total)`` as episodes finish.
+
+    The same chunks go to the same number of workers, so the results are those of
+    :func:`run_episodes`. With several workers the parent polls a shared counter every
+    ``interval`` seconds; with one, each iteration that ends an episode reports it.
+    """
+    from concurrent.futures import wait
+
+    if workers < 1:
+        raise ParameterError(f"workers={workers} is out of range (an integer >= 1)")
+    n = len(episodes)
+    parts = _chunks(n, min(workers, max(n, 1)))
+    progress(0, n)
+    if workers == 1 or len(parts) <= 1:
+        done = 0
+
+        def add(k: int) -> None:
+            nonlocal done
+            done += k
+            progress(done, n)
+
+        count = _CountFinished(n, add)
+        out = run_batch(strategy, world, episodes, seed, recorder=count)
+        count.finish()
+        return out
+    warm_up(strategy, world)  # the forked workers inherit the compiled kernels
+    ctx = get_context("fork")
+    counter = ctx.Value("q", 0)
+    with ProcessPoolExecutor(
+        max_workers=len(parts), mp_context=ctx, initializer=_share_counter, initargs=(counter,)
+    ) as pool:
+        futures = [
+            pool.submit(_counted_worker, (strategy, world, episodes.take(s), seed)) for s in parts
+        ]
+        pending = set(futures)
+        while pending:
+            _, pending = wait(pending, timeout=interval)
+            progress(int(counter.value), n)
+    out = [f.result() for f in futures]
+    return np.concatenate([o[0] for o in out]), np.concatenate([o[1] for o in out])
+
+
+def simulate_reporting(
+    strategy: Strategy,
+    world: World,
+    *,
+    maps: int,
+    runs_per_map: int,
+    seed: int = 0,
+    workers: int = 2,
+    progress: Progress | None = None,
+) -> Result:
+    """:func:`simulate` of a made strategy in a made world, reporting progress if asked
+    (the command line's); its results are :func:`simulate`'s."""
+    if maps < 1:
+        raise ParameterError(f"maps={maps} is out of range (an integer >= 1)")
+    if runs_per_map < 1:
+        raise ParameterError(f"runs_per_map={runs_per_map} is out of range (an integer >= 1)")
+    eps = Episodes.grid(seed, maps, runs_per_map)
+    warm_up(strategy, world)  # compile outside the timed part
+    t0 = time.perf_counter()
+    if progress is None:
+        iters, cens = run_episodes(strategy, world, eps, seed, workers)
+    else:
+        iters, cens = run_episodes_reporting(strategy, world, eps, seed, workers, progress)
+    seconds = time.perf_counter() - t0
+    return Result(strategy.name, world, eps.maps, eps.runs, iters, cens, seconds)

@@ -90,3 +90,45 @@ def compile_lock() -> Iterator[None]:
             yield
         finally:
             fcntl.flock(f, fcntl.LOCK_UN)
+
+
+def _compiled(dispatcher) -> bool:  # noqa: ANN001 - a numba dispatcher
+    """Whether numba would load one of ``dispatcher``'s compilations from disk on this machine.
+
+    numba keys an entry of a kernel's index by its signature, the machine's code generator and
+    the function's bytecode; an entry whose key numba would compute again is one it loads.
+    """
+    cache = dispatcher._cache
+    codegen = dispatcher.targetctx.codegen()
+    return any(cache._index_key(k[0], codegen) == k for k in cache._cache_file._load_index())
+
+
+def kernels_compiled(strategy: object) -> bool:
+    """Whether numba's on-disk cache holds the kernels an episode of ``strategy`` runs: the
+    engine's (sensing and action) and those of the strategy's module, named in it or in a
+    strategy module it imports whole (RPSO runs ``pso``'s).
+
+    Decides the command line's notice before a first compilation. Where numba's cache cannot
+    be read this way (another numba), the answer is True: a missing notice, not a false one.
+    """
+    import sys
+    from types import ModuleType
+
+    from numba.core.registry import CPUDispatcher
+
+    from . import action, sensing
+
+    module = sys.modules[type(strategy).__module__]
+    spaces = [vars(module)] + [
+        vars(v) for v in vars(module).values()
+        if isinstance(v, ModuleType) and v.__name__.startswith(f"{__package__}.strategies.")
+    ]  # fmt: skip
+    kernels = [sensing.sense, action.act] + [
+        v for space in spaces for v in space.values()
+        # inlined kernels are compiled into their callers and have no cache entry of their own
+        if isinstance(v, CPUDispatcher) and v.targetoptions.get("inline") != "always"
+    ]  # fmt: skip
+    try:
+        return all(_compiled(k) for k in kernels)
+    except (AttributeError, TypeError, IndexError):
+        return True

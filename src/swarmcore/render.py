@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 
 import matplotlib
 
@@ -11,6 +12,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .io import atomic_write  # noqa: E402
+from .states import DIFFUSION, PROCESSING, SEARCH  # noqa: E402
 from .world import World, make_map, start_grid  # noqa: E402
 
 
@@ -88,8 +90,10 @@ def record_episode(
     return out
 
 
-#: Colours of Table 1's states in the animation: search, processing, diffusion.
-STATE_COLOURS = {-1: "#0173b2", 0: "#d55e00", 1: "#029e73"}
+#: Colours of Table 1's states in the animation (from seaborn's colour-blind palette).
+STATE_COLOURS = {SEARCH: "#0173b2", PROCESSING: "#d55e00", DIFFUSION: "#029e73"}
+#: The states' names in the animation's legend.
+STATE_NAMES = {SEARCH: "search", PROCESSING: "target processing", DIFFUSION: "diffusion"}
 
 
 def render_episode(
@@ -103,29 +107,53 @@ def render_episode(
     every: int = 2,
     fps: int = 12,
     dpi: int = 80,
+    label: str | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> int:
     """Animate one episode as a GIF (every ``every``-th iteration); returns its iterations.
 
-    Robots are coloured by state (search blue, target processing orange, diffusion green);
-    targets disappear when collected, with their fitness rings.
+    Robots are coloured by state (search blue, target processing orange, diffusion green,
+    as the legend says); targets disappear when collected, with their fitness rings. Each
+    frame's title names the strategy: ``label``, or the paper's name of the strategy.
+    ``progress(frames drawn, frames)`` is called as the frames are drawn.
     """
     from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.lines import Line2D
+
+    from .metrics import LABELS
 
     if every < 1:
         raise ValueError(f"every={every} is out of range (an integer >= 1)")
+    name = label or LABELS.get(strategy.name, strategy.name)
     m = make_map(world, seed, map_index)
     tr = record_episode(world, strategy, seed, map_index, run)
-    fig, ax = plt.subplots(figsize=(5, 5))
+    fig, ax = plt.subplots(figsize=(5, 5.6))
+    # The field in light greys (its centre at about 40% grey), so that the three state
+    # colours, blue among them, stand out on every ring.
     img = ax.imshow(np.zeros((250, 250)), origin="lower", extent=(0, world.size, 0, world.size),
-                    cmap="Blues", vmin=0, vmax=world.rings, alpha=0.7)  # fmt: skip
-    tgt = ax.scatter([], [], s=30, facecolors="none", edgecolors="red", linewidths=1.5)
-    bots = ax.scatter(tr["x"][0], tr["y"][0], s=6)
+                    cmap="Greys", vmin=0, vmax=2.5 * world.rings)  # fmt: skip
+    tgt = ax.scatter([], [], s=40, facecolors="none", edgecolors="#c00000", linewidths=1.5)
+    # a thin dark edge keeps a robot visible where it stands on a ring of a similar shade
+    bots = ax.scatter(tr["x"][0], tr["y"][0], s=12, edgecolors="#222222", linewidths=0.3)
     for cx, cy in m.obstacles:
         ax.add_patch(plt.Rectangle((cx, cy), 1.0, 1.0, color="black"))
     ax.set_xlim(0, world.size)
     ax.set_ylim(0, world.size)
     ax.set_aspect("equal")
-    title = ax.set_title("")
+    title = ax.set_title("", fontsize=10)
+    legend = [
+        Line2D([], [], ls="", marker="o", markersize=6, markerfacecolor=STATE_COLOURS[s],
+               markeredgecolor="#222222", markeredgewidth=0.3, label=STATE_NAMES[s])
+        for s in (SEARCH, PROCESSING, DIFFUSION)
+    ] + [
+        Line2D([], [], ls="", marker="o", markersize=7, markerfacecolor="none",
+               markeredgecolor="#c00000", markeredgewidth=1.5, label="target"),
+    ]  # fmt: skip
+    if len(m.obstacles):
+        legend.append(Line2D([], [], ls="", marker="s", markersize=5, color="black",
+                             label="obstacle"))  # fmt: skip
+    fig.legend(handles=legend, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.subplots_adjust(left=0.08, right=0.97, top=0.93, bottom=0.14)
     n = len(tr["x"])
     shown = list(range(0, n, every)) + ([n - 1] if (n - 1) % every else [])
     cache: dict[bytes, np.ndarray] = {}
@@ -138,11 +166,17 @@ def render_episode(
         img.set_data(np.ma.masked_where(cache[sig] == 0, cache[sig]))
         tgt.set_offsets(m.targets[alive] if alive.any() else np.empty((0, 2)))
         bots.set_offsets(np.column_stack([tr["x"][k], tr["y"][k]]))
-        bots.set_color([STATE_COLOURS[int(s)] for s in tr["state"][k]])
-        title.set_text(f"iteration {k + 1}: {int(alive.sum())} of {world.targets} targets left")
+        bots.set_facecolor([STATE_COLOURS[int(s)] for s in tr["state"][k]])
+        title.set_text(
+            f"{name}: iteration {k + 1}, {int(alive.sum())} of {world.targets} targets left"
+        )
         return img, tgt, bots, title
 
     anim = FuncAnimation(fig, draw, frames=shown, blit=False)
-    atomic_write(out, lambda p: anim.save(p, writer=PillowWriter(fps=fps), dpi=dpi))
+    drawn = None if progress is None else (lambda i, total: progress(i + 1, total))
+    atomic_write(
+        out,
+        lambda p: anim.save(p, writer=PillowWriter(fps=fps), dpi=dpi, progress_callback=drawn),
+    )
     plt.close(fig)
     return int(tr["iterations"][0])
