@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 import shutil
 from pathlib import Path
 
@@ -173,10 +174,12 @@ def test_plan_changes_only_what_a_key_reaches():
 
 
 def _copy_checkout(dst: Path) -> Path:
-    """The files a plan reads: the code, the adapters, the notebook, the paper's values."""
+    """The files a plan reads: the code, the adapters, the notebook, the paper's values and
+    the default config."""
     for sub in ("src/swarmcore", "workflow/scripts", "workflow/notebooks", "config/paper_values"):
         shutil.copytree(REPO / sub, dst / sub, ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copy(REPO / "README.md", dst / "README.md")
+    shutil.copy(REPO / "config/config.yaml", dst / "config/config.yaml")  # the default scale
     return dst
 
 
@@ -352,3 +355,70 @@ def test_lost_names_the_missing_files_behind_complete_artefacts(tmp_path):
             (tmp_path / path).unlink()
     lost = p.lost("all", tmp_path)
     assert cells and all(set(a.output_paths().values()) <= set(lost) for a in cells)
+
+
+def test_every_job_says_what_it_computes():
+    """The one line each job prints (its `message:`, swarmcore.plan.describe): the rule and
+    key, then what it is and the paper's items it is for."""
+    from swarmcore.plan.describe import Catalogue
+
+    p = plan(load_config("smoke.yaml"), repo=REPO)
+    cat = Catalogue(p)
+    lines = {a.full_key: cat.job(a.rule, a.key) for a in p.store}
+    for a in p.store:
+        head, _, what = lines[a.full_key].partition(": ")
+        assert head == f"{a.rule} {a.key}" and len(what) > 10, lines[a.full_key]
+    shared = p.tables["table4"].inputs["cells"][0]  # pfsms, 50 robots, in three sweeps
+    assert lines[shared.full_key].endswith(
+        ": pfsms, 50 robots, 10 targets, 10 collection times, 20 episodes (Tables 4, 5, 6; Fig. 9)"
+    )
+    counts = p.tables["obstacle_count"].inputs["cells"]
+    beyond = next(c for c in counts if c.params["world"]["obstacles"] == 1000)
+    assert lines[beyond.full_key].endswith(", 20 episodes (beyond the paper: obstacle_count)")
+    one = next(c for c in p.tables["table5"].inputs["cells"] if c.params["world"]["targets"] == 1)
+    assert (
+        ": pfsms, 50 robots, 1 target, 10 collection times, 20 episodes (Table 5)"
+        in (lines[one.full_key])
+    )
+    networks = [lines[c.full_key] for c in p.tables["table3"].inputs["cells"]]
+    assert sorted(n.split(": ", 1)[1].split(",")[0] for n in networks) == [
+        "network ReLU_NoSAE/0",
+        "network SeLU_SAE/0",
+    ]
+    assert all(n.endswith("(Table 3)") for n in networks)
+    fig6 = lines[p.figures["fig6"].full_key]
+    assert fig6.endswith(": Fig. 6: mI with various population sizes (10 targets)")
+    evolve = next(a for a in p.store if a.rule == "evolve")
+    assert "by gfwa" in lines[evolve.full_key] and lines[evolve.full_key].endswith("(Fig. 5)")
+
+
+re_item = re.compile(r"(Table|Fig\.) \d+")
+
+
+def test_every_published_file_of_the_paper_is_labelled_by_its_item():
+    from swarmcore.plan.describe import Catalogue
+
+    p = plan(load_config(), repo=REPO)
+    cat = Catalogue(p)
+    paper = {t.name for t in registry.TARGETS if not t.beyond}
+    for kind, names in (("table", p.tables), ("figure", p.figures)):
+        for name in names:
+            if cat.target_of.get((kind, name)) not in paper:
+                continue
+            labels = cat.labels(kind, name)
+            assert re_item.fullmatch(labels["item"]), (kind, name, labels)
+            assert labels["title"] and not labels["title"].startswith(labels["item"]), labels
+    assert cat.labels("table", "wilcoxon_population")["item"] == "Table 4"
+    assert cat.labels("table", "fig9_effect")["item"] == "Fig. 9"
+    assert cat.labels("figure", "fig2") == {
+        "item": "Fig. 2",
+        "title": "the start of an episode (targets, fitness rings, the robots' grid)",
+    }
+    assert cat.item("report", "index") == "Report"
+
+
+def test_the_report_knows_when_the_build_is_below_the_default_scale():
+    smoke, default = plan(load_config("smoke.yaml"), repo=REPO), plan(load_config(), repo=REPO)
+    assert smoke.below_default and smoke.report.params["below_default"] == smoke.below_default
+    assert default.below_default == [] == default.report.params["below_default"]
+    assert plan(load_config("paper.yaml"), repo=REPO).below_default == []

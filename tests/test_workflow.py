@@ -9,6 +9,7 @@ over: the second time after deleting results/, to show that the tables come back
 from __future__ import annotations
 
 import ast
+import json
 import os
 import re
 import shutil
@@ -228,8 +229,9 @@ def test_all_plans_every_target_of_the_paper(fresh):
 
 def test_the_learning_chain_goes_first(fresh):
     """Priorities (workflow/rules/common.smk): the chain data set -> the selected type's
-    trainings -> their Table-3 cells -> RNS -> GFWA -> RNSE's cells before everything else."""
-    text = output(smk(fresh, "-n", "all"))
+    trainings -> their Table-3 cells -> RNS -> GFWA -> RNSE's cells before everything else.
+    --verbose: Snakemake's own job blocks (with priorities) instead of the one-line messages."""
+    text = output(smk(fresh, "-n", "--verbose", "all"))
     jobs = []  # (rule, key, priority) of every job of the dry run
     for block in re.split(r"\n(?=(?:local)?rule \w+:)", text):
         m = re.match(r"(?:local)?rule (\w+):", block)
@@ -272,6 +274,46 @@ def test_the_learning_chain_goes_first(fresh):
     assert p["hand cell"] < p["rns cell"]
 
 
+def test_every_job_names_what_it_computes(fresh):
+    """Each store job prints one line (its `message:`): rule, key, what it computes and the
+    paper's items it is for; --verbose gives Snakemake's blocks back."""
+    text = output(smk(fresh, "-n", "all", configs=["config/smoke.yaml"]))
+    lines = re.findall(r"^Job \d+: (\w+) ([0-9a-f]{16}): (.+)$", text, flags=re.M)
+    counts = job_counts(smk(fresh, "-n", "all", configs=["config/smoke.yaml"]))
+    store_rules = {r for r in counts if r not in {"all"} and not r.startswith("publish_")}
+    assert {r for r, _, _ in lines} == store_rules
+    assert len(lines) == sum(counts[r] for r in store_rules)
+    assert not re.search(r"^rule cell:", text, flags=re.M)
+    cells = [what for rule, _, what in lines if rule == "cell"]
+    assert (
+        "pfsms, 50 robots, 10 targets, 10 collection times, 20 episodes (Tables 4, 5, 6; Fig. 9)"
+        in cells
+    )
+    assert (
+        "pfsms, 100 robots, 10 targets, 10 collection times, 20 episodes (Table 4; Fig. 9)" in cells
+    )
+    assert sum(w.startswith("network ") and w.endswith("(Table 3)") for w in cells) == 2
+    verbose = output(smk(fresh, "-n", "--verbose", "all", configs=["config/smoke.yaml"]))
+    assert re.search(r"^rule cell:\n", verbose, flags=re.M)
+    assert not re.search(r"^Job \d+:", verbose, flags=re.M)
+
+
+def test_the_report_folder_holds_every_provenance_record_it_links_to(fresh):
+    """rule publish_report copies each record the report links to (swarmcore.report
+    .provenance_link) into results/report/, so that the folder can be moved."""
+    from swarmcore.report import provenance_link
+
+    text = output(smk(fresh, "-n", "report", configs=["config/smoke.yaml"]))
+    block = re.search(r"^(?:local)?rule publish_report:\n(.*?)\n\n", text, flags=re.M | re.S)
+    outputs = set(re.search(r"output: (.*)", block.group(1)).group(1).split(", "))
+    report = smoke_plan().report
+    links = {f"results/report/{provenance_link(n)}" for n in report.params["names"]["provenance"]}
+    assert links and outputs == links | {
+        "results/report/index.html",
+        "results/report/index.provenance.json",
+    }
+
+
 # -- a real smoke run, and what reruns ----------------------------------------------------------
 
 
@@ -304,6 +346,40 @@ def test_smoke_all_runs_in_time_and_publishes_every_ready_target(built):
     for f in [*(repo / "results/store").glob("*/*/*"), *(repo / "results").glob("*/*.*")]:
         if f.is_file() and "/logs/" not in f.as_posix():
             assert f.stat().st_mode & 0o777 == 0o666 & ~umask, f
+
+
+def test_snakemake_report_after_a_smoke_build(built, tmp_path):
+    """`snakemake --report` with the build's config file: every published table and figure
+    of the paper, named as published and labelled by its item, and the HTML report."""
+    out = tmp_path / "snakemake.html"
+    r = smk(built["repo"], "--report", str(out), configs=["config/smoke.yaml"])
+    assert r.returncode == 0, output(r)[-3000:]
+    page = out.read_text()
+    for name in FIGURES:
+        assert f'"results/figures/{name}.png"' in page, name
+    for name in TABLES:
+        assert f'"results/tables/{name}.csv"' in page, name
+    assert '"results/report/index.html"' in page
+    labels = [json.loads(m) for m in re.findall(r'"labels": (\{[^{}]*\})', page)]
+    assert {"item": "Fig. 6", "title": "mI with various population sizes (10 targets)"} in labels
+    assert {lab["item"] for lab in labels} >= {"Table 3", "Table 4", "Fig. 2", "Fig. 15"}
+    assert "not comparable with the paper" in page  # the captions' scale note
+
+
+def test_the_published_report_works_after_its_folder_is_moved(built, tmp_path):
+    from swarmcore.report import provenance_link
+
+    html = built["repo"] / "results/report/index.html"
+    moved = shutil.copytree(html.parent, tmp_path / "elsewhere")
+    page = (moved / "index.html").read_text()
+    assert 'id="below-default-scale"' in page  # a smoke build: its banner
+    links = re.findall(r'(?:href|src)="([^"]+)"', page)
+    local = [u for u in links if not re.match(r"[a-z][a-z0-9+.-]*:|#", u)]
+    names = smoke_plan().report.params["names"]["provenance"]  # every table and figure
+    assert set(local) == {provenance_link(n) for n in names}  # each linked from the page
+    assert all((moved / u).is_file() for u in local), [
+        u for u in local if not (moved / u).is_file()
+    ]
 
 
 def test_nothing_to_be_done_after_a_build(built):

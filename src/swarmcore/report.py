@@ -3,15 +3,23 @@
 :func:`claims` reads our published tables and returns one row per claim of the paper: what
 the paper says, what we measured, and whether it is reproduced. :func:`build` runs the
 report notebook (``workflow/notebooks/report.ipynb``) with papermill and renders it to HTML;
-the notebook shows every table and figure and calls :func:`claims`.
+the notebook shows every table and figure and calls :func:`claims`, :func:`claim_table`,
+:func:`stage_tables` and :func:`scale_banner`.
+
+The report is published as ``results/report/index.html`` with the provenance record of every
+table and figure copied beside it, under ``results/report/provenance/``
+(:func:`provenance_link`); its links are relative and its images embedded, so the folder
+still works when it is moved or zipped.
 """
 
 from __future__ import annotations
 
+import html
 import json
 import math
 import os
-from collections.abc import Mapping
+import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +31,16 @@ from .tables import pooled_effect
 
 #: §5.2: the paper's ordering at 50 robots and 10 targets, best first.
 PAPER_ORDERING = ("pfsms", "tfs", "iges", "arpso", "rpso")
+#: The folder beside the published report that holds the provenance records it links to.
+PROVENANCE_DIR = "provenance"
+#: A claim's verdict as the report prints it.
+VERDICTS = {True: "reproduced", False: "not reproduced", None: "not measured"}
+
+
+def provenance_link(name: str) -> str:
+    """The link from the published report to a table's or figure's provenance record: a
+    path relative to the report's folder, where the publishing rule copies the record."""
+    return f"{PROVENANCE_DIR}/{name}.json"
 
 
 def _label(s: str) -> str:
@@ -168,6 +186,153 @@ def claims(tables: Mapping[str, str | os.PathLike]) -> pd.DataFrame:
             bool((pooled["rel_low"] > 0).all()) if len(pooled) else None,
         )
     return pd.DataFrame(rows, columns=["claim", "paper", "ours", "reproduced"])
+
+
+def claim_table(c: pd.DataFrame, judged: bool) -> pd.DataFrame:
+    """The claims as the report shows them: claim, paper, ours and, when ``judged``, the
+    verdict. Below the default scale nothing is judged (the numbers are not the paper's
+    scale), so the verdict column is left out rather than filled."""
+    out = c[["claim", "paper", "ours"]].copy()
+    if judged:
+        out["verdict"] = [VERDICTS[None if pd.isna(r) else bool(r)] for r in c["reproduced"]]
+    return out
+
+
+def _cell_text(v: Any) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def html_table(df: pd.DataFrame, table_id: str | None = None) -> str:
+    """``df`` as an HTML table: a heading on every column (a blank or unnamed column name is
+    an error) and no index column (a report table's index is a row number, which would be
+    a column without a heading). Numbers are right-aligned, text left-aligned: the
+    notebook's stylesheet would right-align everything."""
+    names = [str(c) for c in df.columns]
+    blank = [i for i, n in enumerate(names) if not n.strip() or n.startswith("Unnamed")]
+    if blank:
+        raise ValueError(f"report table: column(s) {blank} have no heading: {names}")
+
+    def numeric(col: pd.Series) -> bool:
+        return pd.api.types.is_numeric_dtype(col) and not pd.api.types.is_bool_dtype(col)
+
+    align = ["right" if numeric(df.iloc[:, i]) else "left" for i in range(df.shape[1])]
+    head = "".join(
+        f'<th style="text-align: {a}">{html.escape(n)}</th>'
+        for n, a in zip(names, align, strict=True)
+    )
+    rows = "".join(
+        "<tr>"
+        + "".join(
+            f'<td style="text-align: {a}">{html.escape(_cell_text(v))}</td>'
+            for v, a in zip(row, align, strict=True)
+        )
+        + "</tr>"
+        for row in df.itertuples(index=False, name=None)
+    )
+    ident = f' id="{html.escape(table_id)}"' if table_id else ""
+    return (
+        f'<table{ident} class="report-table"><thead><tr>{head}</tr></thead>'
+        f"<tbody>{rows}</tbody></table>"
+    )
+
+
+def scale_banner(below: Sequence[str]) -> str:
+    """HTML for the top of the report when the build is below the default scale (``below``:
+    :attr:`swarmcore.plan.Plan.below_default`); empty at the default scale or above."""
+    if not below:
+        return ""
+    items = "".join(f"<li>{html.escape(b)}</li>" for b in below)
+    return (
+        '<div id="below-default-scale" style="border: 3px solid #b45309; background: #fff7ed; '
+        'padding: 0.6em 1em; margin: 1em 0;">'
+        "<p><strong>Below the default scale: these numbers are not comparable with the "
+        "paper's.</strong> This build asks for less than the default config "
+        "(<code>config/config.yaml</code>), so no claim of the paper is judged here; the "
+        "claims below show the numbers only.</p>"
+        f"<ul>{items}</ul></div>"
+    )
+
+
+#: A Markdown link or image whose target is a path, not a URL or an anchor.
+_RELATIVE_LINK = re.compile(r"(!?)\[([^\]]*)\]\((?![a-z][a-z0-9+.-]*:|#)([^)\s]+)\)")
+
+
+def readme_section(text: str, heading: str) -> str:
+    """The section of the README under ``## heading`` (to the next ``## ``), with each link
+    to a file of the repository turned into its text and path (the repository's paths read
+    as code): the published report lies in ``results/report/``, where such a link would
+    lead nowhere, nor after the folder is moved."""
+    start = text.find(f"## {heading}")
+    if start < 0:
+        return f"(README has no section {heading!r})"
+    section = text[start:]
+    end = section.find("\n## ", 3)
+    section = section if end < 0 else section[:end]
+
+    def unlink(m: re.Match[str]) -> str:
+        image, label, path = m.groups()
+        if image or label.strip("`") != path:
+            return f"{label} (`{path}`)"
+        return f"`{path}`"
+
+    return _RELATIVE_LINK.sub(unlink, section)
+
+
+def _records(extra: Mapping[str, str | os.PathLike], rule: str) -> list[dict[str, Any]]:
+    """The JSON summaries of one rule among the report's stage summaries (named
+    ``<rule>: <what>`` by the planner), in name order."""
+    return [
+        json.loads(Path(path).read_text())
+        for name, path in sorted(extra.items())
+        if name.partition(":")[0] == rule
+    ]
+
+
+def stage_tables(extra: Mapping[str, str | os.PathLike]) -> list[tuple[str, pd.DataFrame]]:
+    """Stages 1 and 2 as (caption, table) pairs: the candidates RNS was chosen from (the
+    ``select`` summaries) and each evolution of RNS's last layer (the ``evolve`` ones)."""
+    out: list[tuple[str, pd.DataFrame]] = []
+    for rec in _records(extra, "select"):
+        rows = [
+            {
+                "network": f"{rec['network']}/{c['seed']}",
+                "validation error": float(f"{float(c['vali_error']):.4g}"),
+                "mI": round(float(c["mI"]), 1),
+                "dI": round(float(c["dI"]), 1),
+                "chosen as RNS": "yes" if c["seed"] == rec["chosen_seed"] else "no",
+            }
+            for c in rec.get("candidates", [])
+        ]
+        caption = (
+            f"Stage 1 (§4.2.4): RNS is the {rec['network']} network with the lowest simulated "
+            f"mI, seed {rec['chosen_seed']} (mI {rec['chosen_mI']:.1f})."
+        )
+        out.append((caption, pd.DataFrame(rows)))
+    runs = _records(extra, "evolve")
+    if runs:
+        columns = {
+            "optimiser": "optimiser",
+            "generations": "generations",
+            "evaluations": "evaluations",
+            "recorded_start": "fitness at the start",
+            "recorded_best": "best fitness",
+            "fresh_start_mI": "mI on fresh maps, start",
+            "fresh_final_mI": "mI on fresh maps, end",
+            "message": "stopped because",
+        }
+        frame = pd.DataFrame(runs)
+        frame = frame[[c for c in columns if c in frame]].rename(columns=columns)
+        caption = (
+            "Stage 2 (§4.3): RNS's last layer evolved into RNSE (the first optimiser's run); "
+            "fitness is the mean iterations over the fixed fitness episodes, mI is re-measured "
+            "on the sweeps' maps."
+        )
+        out.append((caption, frame))
+    return out
 
 
 def build(

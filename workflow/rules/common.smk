@@ -16,8 +16,11 @@ from swarmcore.audit import publish  # noqa: E402
 from swarmcore.errors import ConfigError  # noqa: E402
 from swarmcore.plan import TARGETS, plan  # noqa: E402
 from swarmcore.plan.checks import check_config  # noqa: E402
+from swarmcore.plan.describe import Catalogue  # noqa: E402
 from swarmcore.plan.planner import group_types  # noqa: E402
+from swarmcore.plan.scale import scale_note  # noqa: E402
 from swarmcore.plan.stages import STAGES  # noqa: E402
+from swarmcore.report import provenance_link  # noqa: E402
 
 # 2. The config against its schema (a misspelled key, a value out of its range, NaN or inf),
 #    then every artefact it asks for, keyed by hash (docs/store.md): a bad value or a bad file
@@ -27,6 +30,31 @@ try:
     PLAN = plan(config, repo=REPO)
 except ConfigError as exc:
     raise WorkflowError(str(exc)) from None
+#: What every artefact and published file is, in words (job messages, report labels).
+CATALOGUE = Catalogue(PLAN)
+
+
+class _JobLine:
+    """What a store job computes, for its `message:` (WHAT_IT_COMPUTES).
+
+    Snakemake formats a message with str.format and this module's globals, and a format
+    field cannot call a function; its format spec can hold fields, though, and is handed to
+    the object's __format__. So "{JOB:{rule}/{wildcards.key}}" becomes, per job,
+    CATALOGUE.job(rule, key): "cell 84919bbec644bc0d: pfsms, 50 robots, ...". A message
+    replaces Snakemake's own job block (inputs, outputs, wildcards, priority); with
+    --verbose the message is empty, and Snakemake prints that block instead.
+    """
+
+    def __format__(self, spec):
+        if getattr(workflow.output_settings, "verbose", False):
+            return ""
+        rule_name, _, key = spec.partition("/")
+        return CATALOGUE.job(rule_name, key)
+
+
+JOB = _JobLine()
+#: The `message:` of every store rule (a format string; see _JobLine).
+WHAT_IT_COMPUTES = "{JOB:{rule}/{wildcards.key}}"
 
 
 def artefact(rule_name, wildcards):
@@ -42,14 +70,12 @@ def store_inputs(rule_name):
     return inputs
 
 
-def store_outputs(rule_name, report_captions=None):
+def store_outputs(rule_name):
     """A store rule's outputs: the files its stage writes (swarmcore.plan.stages.STAGES) in
-    its artefact's folder, and the provenance record. ``report_captions`` maps outputs that
-    `snakemake --report` shows to their caption files."""
+    its artefact's folder, and the provenance record. `snakemake --report` shows the
+    published copies (`reported`), which carry the paper's names, not these."""
     folder = f"results/store/{rule_name}/{{key}}"
     out = {n: f"{folder}/{f}" for n, f in STAGES[rule_name].files.items()}
-    for n, caption in (report_captions or {}).items():
-        out[n] = report(out[n], caption=caption, category="Figures")
     return {**out, "provenance": f"{folder}/provenance.json"}
 
 
@@ -128,6 +154,62 @@ def chain_priority(rule_name):
         return CHAIN_PRIORITY["rnse_cell" if made_by == "evolve" else "rns_cell"]
 
     return priority
+
+
+#: The category of each kind of published file in `snakemake --report`.
+REPORT_CATEGORIES = {"table": "Tables", "figure": "Figures", "report": "Report"}
+
+
+def reported(kind, path, caption):
+    """A published file (``kind``: table, figure or report) as `snakemake --report` shows
+    it: in its category, labelled by the paper's item and its title, with ``caption`` (a
+    file relative to the rules' folder, rendered with the job's params from
+    `published_params`)."""
+
+    def labels(wildcards):
+        name = wildcards.get("name", "index")
+        return CATALOGUE.labels(kind, name)
+
+    return report(
+        path, caption=caption, category=REPORT_CATEGORIES[kind], labels=labels
+    )
+
+
+def published_params(kind):
+    """What a published file's report caption says: its title, and the build's scale
+    when that is below the default (empty otherwise)."""
+    return {
+        "title": lambda wildcards: CATALOGUE.title(
+            kind, wildcards.get("name", "index")
+        ),
+        "scale": scale_note(PLAN.below_default),
+    }
+
+
+def report_records():
+    """The provenance record of every table and figure the report links to: output name ->
+    (stored record, its copy in results/report/, at the link the report carries)."""
+    a = PLAN.report
+    names = a.params["names"]["provenance"]
+    stored = [o.path() for o in a.inputs["provenance"]]
+    return {
+        f"record_{n}": (s, f"results/report/{provenance_link(n)}")
+        for n, s in zip(names, stored, strict=True)
+    }
+
+
+def report_inputs(wildcards):
+    """The report and the records it links to, as the publishing rule reads them."""
+    records = {n: s for n, (s, _) in report_records().items()}
+    return {
+        "html": PLAN.report.path("html"),
+        "provenance": PLAN.report.provenance,
+        **records,
+    }
+
+
+def report_outputs():
+    return {n: copy for n, (_, copy) in report_records().items()}
 
 
 def published_inputs(kind):

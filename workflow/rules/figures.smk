@@ -7,7 +7,7 @@ rule sweep_figure:
     input:
         unpack(store_inputs("sweep_figure")),
     output:
-        **store_outputs("sweep_figure", {"png": "../report/figure.rst"}),
+        **store_outputs("sweep_figure"),
     log:
         store_log("sweep_figure"),
     threads: 1
@@ -16,6 +16,8 @@ rule sweep_figure:
         runtime=5,
     params:
         **store_params("sweep_figure"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/sweep_figure.py"
 
@@ -25,7 +27,7 @@ rule slope_figure:
     input:
         unpack(store_inputs("slope_figure")),
     output:
-        **store_outputs("slope_figure", {"png": "../report/figure.rst"}),
+        **store_outputs("slope_figure"),
     log:
         store_log("slope_figure"),
     threads: 1
@@ -34,6 +36,8 @@ rule slope_figure:
         runtime=5,
     params:
         **store_params("slope_figure"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/slope_figure.py"
 
@@ -43,7 +47,7 @@ rule world_figure:
     input:
         unpack(store_inputs("world_figure")),
     output:
-        **store_outputs("world_figure", {"png": "../report/figure.rst"}),
+        **store_outputs("world_figure"),
     log:
         store_log("world_figure"),
     threads: 1
@@ -52,6 +56,8 @@ rule world_figure:
         runtime=5,
     params:
         **store_params("world_figure"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/world_figure.py"
 
@@ -70,5 +76,7 @@ rule effect_figure:
         runtime=5,
     params:
         **store_params("effect_figure"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/effect_figure.py"

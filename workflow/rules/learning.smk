@@ -24,6 +24,8 @@ rule dataset:
         runtime=60,
     params:
         **store_params("dataset"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/dataset.py"
 
@@ -46,6 +48,8 @@ rule ensemble:
         runtime=120,
     params:
         **store_params("ensemble"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/ensemble.py"
 
@@ -66,6 +70,8 @@ rule train:
         runtime=5,
     params:
         **store_params("train"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/train.py"
 
@@ -85,6 +91,8 @@ rule network_table:
         runtime=5,
     params:
         **store_params("network_table"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/network_table.py"
 
@@ -104,6 +112,8 @@ rule select:
         runtime=5,
     params:
         **store_params("select"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/select.py"
 
@@ -125,6 +135,8 @@ rule evolve:
         runtime=120,
     params:
         **store_params("evolve"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/evolve.py"
 
@@ -134,7 +146,7 @@ rule evolution_figure:
     input:
         unpack(store_inputs("evolution_figure")),
     output:
-        **store_outputs("evolution_figure", {"png": "../report/figure.rst"}),
+        **store_outputs("evolution_figure"),
     log:
         store_log("evolution_figure"),
     threads: 1
@@ -143,5 +155,7 @@ rule evolution_figure:
         runtime=5,
     params:
         **store_params("evolution_figure"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/evolution_figure.py"

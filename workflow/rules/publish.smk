@@ -10,12 +10,14 @@ rule publish_table:
     input:
         unpack(published_inputs("table")),
     output:
-        table="results/tables/{name}.csv",
+        table=reported("table", "results/tables/{name}.csv", "../report/table.rst"),
         provenance="results/tables/{name}.provenance.json",
     log:
         "results/logs/publish/table-{name}.log",
     localrule: True
     threads: 1
+    params:
+        **published_params("table"),
     run:
         publish(input, output, log[0])
 
@@ -25,13 +27,15 @@ rule publish_figure:
     input:
         unpack(published_inputs("figure")),
     output:
-        png="results/figures/{name}.png",
+        png=reported("figure", "results/figures/{name}.png", "../report/figure.rst"),
         pdf="results/figures/{name}.pdf",
         provenance="results/figures/{name}.provenance.json",
     log:
         "results/logs/publish/figure-{name}.log",
     localrule: True
     threads: 1
+    params:
+        **published_params("figure"),
     run:
         publish(input, output, log[0])
 
@@ -66,6 +70,8 @@ rule verdict:
         runtime=5,
     params:
         **store_params("verdict"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/verdict.py"
 
@@ -84,21 +90,27 @@ rule report_notebook:
         runtime=10,
     params:
         **store_params("report_notebook"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/report.py"
 
 
 rule publish_report:
-    """Copy the report (and its provenance) to results/report/, checked first."""
+    """Copy the report (and its provenance) to results/report/, checked first, with the
+    provenance records it links to beside it (results/report/provenance/): the folder
+    works wherever it is moved."""
     input:
-        html=lambda wildcards: PLAN.report.path("html"),
-        provenance=lambda wildcards: PLAN.report.provenance,
+        unpack(report_inputs),
     output:
-        html="results/report/index.html",
+        **report_outputs(),
+        html=reported("report", "results/report/index.html", "../report/report.rst"),
         provenance="results/report/index.provenance.json",
     log:
         "results/logs/publish/report.log",
     localrule: True
     threads: 1
+    params:
+        **published_params("report"),
     run:
         publish(input, output, log[0])

@@ -22,6 +22,8 @@ rule cell:
         runtime=30,
     params:
         **store_params("cell"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/cell.py"
 
@@ -40,6 +42,8 @@ rule sweep_table:
         runtime=5,
     params:
         **store_params("sweep_table"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/sweep_table.py"
 
@@ -58,6 +62,8 @@ rule slopes:
         runtime=5,
     params:
         **store_params("slopes"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/slopes.py"
 
@@ -76,6 +82,8 @@ rule obstacle_effect:
         runtime=5,
     params:
         **store_params("obstacle_effect"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/obstacle_effect.py"
 
@@ -94,6 +102,8 @@ rule wilcoxon:
         runtime=5,
     params:
         **store_params("wilcoxon"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/wilcoxon.py"
 
@@ -112,5 +122,7 @@ rule markdown:
         runtime=5,
     params:
         **store_params("markdown"),
+    message:
+        WHAT_IT_COMPUTES
     script:
         "../scripts/markdown.py"

@@ -1,20 +1,14 @@
 """Adapter: every published table and figure -> the papermill report notebook and its HTML."""
 
-import os
-
 from _stage import stage
 
 with stage(snakemake) as params:
-    from swarmcore.report import build
+    from swarmcore.report import build, provenance_link
 
     names = params.spec["names"]
-    html_dir = os.path.dirname(snakemake.output.html)
 
-    def paths(group, relative=False):
-        files = list(snakemake.input[group])
-        if relative:  # links in the HTML, from where it is published (results/report/)
-            files = [os.path.relpath(f, "results/report") for f in files]
-        return dict(zip(names[group], files, strict=True))
+    def paths(group):
+        return dict(zip(names[group], list(snakemake.input[group]), strict=True))
 
     build(
         snakemake.input.notebook,
@@ -22,11 +16,14 @@ with stage(snakemake) as params:
             "tables": paths("tables"),
             "markdown": paths("markdown"),
             "figures": paths("figures"),
-            "provenance": paths("provenance", relative=True),
+            # links relative to the published report, whose folder holds copies of the
+            # records (rule publish_report), so that the folder can be moved or zipped
+            "provenance": {n: provenance_link(n) for n in names["provenance"]},
             "extra": paths("extra"),
             "readme": snakemake.input.readme,
             "verdict": snakemake.input.get("verdict", ""),
             "config": params.spec["config"],
+            "below_default": params.spec["below_default"],
         },
         snakemake.output.notebook,
         snakemake.output.html,

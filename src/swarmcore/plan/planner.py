@@ -29,6 +29,7 @@ from ..metrics import TESTED, order, setting_value, without_obstacles
 from ..world import World
 from . import registry as reg
 from .checks import PAPER_VALUES, check_learning, check_paper_values, check_strategies
+from .scale import below_default
 from .stages import STAGES, StageCode, code_stage
 
 
@@ -45,6 +46,10 @@ class Plan:
     targets: dict[str, list[str]] = field(default_factory=dict)
     #: The artefact behind each published file of :attr:`targets`.
     sources: dict[str, store.Artefact] = field(default_factory=dict)
+    #: Where the config asks for less than the default config (config/config.yaml), one
+    #: phrase each (:func:`~swarmcore.plan.scale.below_default`); empty at the default
+    #: scale or above it. The report judges no claim of the paper when it is not empty.
+    below_default: list[str] = field(default_factory=list)
 
     def files(self, target: str) -> list[str]:
         """The published files a target stands for.
@@ -558,9 +563,24 @@ class Planner:
         params["config"] = {
             k: self.config[k] for k in ("maps", "runs_per_map", "strategies", "seed")
         }
+        p.below_default = below_default(self.config, self.default_config())
+        params["below_default"] = p.below_default
         return self.add("report_notebook", params, inputs)
 
+    def default_config(self) -> dict[str, Any]:
+        """The checkout's default config (``config/config.yaml``), the scale below which a
+        build's numbers are not set beside the paper's."""
+        import yaml
 
+        path = self.repo / DEFAULT_CONFIG
+        try:
+            return yaml.safe_load(path.read_text()) or {}
+        except OSError as exc:
+            raise ConfigError(f"{DEFAULT_CONFIG}: {exc.strerror} (the default config)") from None
+
+
+#: The default config, relative to the checkout: the scale of the paper's comparisons.
+DEFAULT_CONFIG = "config/config.yaml"
 #: The config lists of the sweeps beyond the paper (they change no table of the paper).
 BEYOND_SWEEPS = tuple(sw.config_list or sw.name for t in reg.TARGETS if t.beyond for sw in t.sweeps)
 

@@ -49,7 +49,17 @@ STAGES: dict[str, Stage] = {
         {"table": "effect.csv"},
     ),
     "report_notebook": Stage(
-        ("swarmcore.report:build", "swarmcore.report:claims"),
+        (
+            "swarmcore.report:build",
+            "swarmcore.report:claims",
+            "swarmcore.report:claim_table",
+            "swarmcore.report:html_table",
+            "swarmcore.report:scale_banner",
+            "swarmcore.report:stage_tables",
+            "swarmcore.report:provenance_link",
+            "swarmcore.report:readme_section",
+            "swarmcore.plan.describe:item_label",
+        ),
         "report.py",
         {"html": "index.html", "notebook": "report.ipynb"},
     ),
