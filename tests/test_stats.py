@@ -1,15 +1,19 @@
-"""Tests of swarmcore.stats: the rank-sum test, Holm, slopes, paired differences, mI/dI."""
+"""Tests of swarmcore.stats: the rank-sum test, Holm, slopes, intervals of mI, paired
+differences, mI/dI and the lower bound."""
 
 from __future__ import annotations
 
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
+from conftest import REPO
 from scipy import stats as st
 
 from swarmcore import stats
 from swarmcore.errors import ParameterError
+from swarmcore.world import World, start_grid
 
 # --------------------------------------------------------------------------- ranksum
 
@@ -207,6 +211,79 @@ def test_slope_rejects_bad_input(x, y, kw, match):
         stats.slope(x, y, **kw)
 
 
+def test_slope_between_hand_worked():
+    # Fig. 12's slope from 1 to 10 targets: mI 100 +- 3 and 145 +- 4 (se), 40 maps each.
+    # slope = 45 / 9 = 5; se = sqrt(9 + 16) / 9 = 5 / 9; Welch-Satterthwaite df =
+    # 25^2 / (3^4 / 39 + 4^4 / 39) = 625 * 39 / 337 = 72.33.
+    r = stats.slope_between([1, 10], [100.0, 145.0], [3.0, 4.0], [39, 39])
+    assert r.slope == 5.0 and r.n == 2 and r.intercept == pytest.approx(95.0)
+    assert r.stderr == pytest.approx(5.0 / 9.0, rel=1e-12)
+    half = st.t.ppf(0.975, 625 * 39 / 337) * 5.0 / 9.0
+    assert r.ci_low == pytest.approx(5.0 - half, rel=1e-12)
+    assert r.ci_high == pytest.approx(5.0 + half, rel=1e-12)
+    assert 1.99 < half / r.stderr < 2.0  # t of ~72 df, just above the normal 1.96
+    exact = stats.slope_between([1, 10], [100.0, 145.0], [0.0, 0.0], [39, 39])
+    assert exact.ci_low == exact.ci_high == 5.0
+
+
+@pytest.mark.parametrize(
+    "args, match",
+    [
+        (([1, 2, 3], [1, 2, 3], [1, 1, 1], [3, 3, 3]), "two settings"),
+        (([4, 4], [1, 2], [1, 1], [3, 3]), "must differ"),
+        (([1, 2], [1, 2], [-1, 1], [3, 3]), "stderr must be >= 0"),
+        (([1, 2], [1, 2], [1, 1], [0, 3]), "df > 0"),
+    ],
+)
+def test_slope_between_rejects_bad_input(args, match):
+    with pytest.raises(ParameterError, match=match):
+        stats.slope_between(*args)
+
+
+# --------------------------------------------------------------------------- mean interval
+
+
+def test_mean_interval_clustered_by_map_hand_worked():
+    # 3 maps x 2 runs: map means 105, 125, 145; mean 125; sd of the map means 20, so
+    # se = 20 / sqrt(3) = 11.547 and the interval 125 +- t_{0.975, 2} 11.547 = 125 +- 49.68.
+    its = [100, 110, 120, 130, 140, 150]
+    maps = [0, 0, 1, 1, 2, 2]
+    r = stats.mean_interval(its, maps)
+    assert r.mean == 125.0 and r.n == 6 and r.groups == 3 and r.level == 0.95
+    assert r.stderr == pytest.approx(20.0 / math.sqrt(3.0), rel=1e-12)
+    assert r.ci_high - 125.0 == pytest.approx(4.302653 * 20.0 / math.sqrt(3.0), rel=1e-6)
+    assert r.ci_low == pytest.approx(250.0 - r.ci_high, rel=1e-12)
+    # the naive interval treats the six runs as independent: far narrower (sd / sqrt 6 = 7.6)
+    naive = stats.mean_interval(its)
+    assert naive.groups == 6 and naive.stderr == pytest.approx(np.std(its, ddof=1) / math.sqrt(6))
+    assert naive.ci_high - naive.ci_low < (r.ci_high - r.ci_low) / 2
+
+
+def test_mean_interval_unequal_maps_is_the_cluster_robust_formula():
+    its = np.array([100.0, 104.0, 90.0, 130.0, 120.0, 125.0, 119.0])
+    maps = np.array([3, 3, 7, 7, 9, 9, 9])
+    m = its.mean()
+    sums = [sum(its[maps == g] - m) for g in (3, 7, 9)]
+    se = math.sqrt(3 / 2 * sum(v * v for v in sums)) / 7
+    r = stats.mean_interval(its, maps, level=0.9)
+    assert r.stderr == pytest.approx(se, rel=1e-12)
+    assert r.ci_high == pytest.approx(m + st.t.ppf(0.95, 2) * se, rel=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("values", "kw", "match"),
+    [
+        ([1.0], {}, "at least 2"),
+        ([1.0, 2.0], {"groups": [0, 0]}, "at least 2 distinct"),
+        ([1.0, 2.0], {"groups": [0]}, "label each of the 2 values"),
+        ([1.0, 2.0], {"level": 0.0}, "level"),
+    ],
+)
+def test_mean_interval_rejects_bad_input(values, kw, match):
+    with pytest.raises(ParameterError, match=match):
+        stats.mean_interval(values, **kw)
+
+
 # --------------------------------------------------------------------------- summarize
 
 
@@ -292,19 +369,58 @@ def test_summarize_rejects_bad_input(values, match):
         stats.summarize(values)
 
 
-def test_travel_time_bound_matches_monte_carlo_and_its_coverage_term():
+def test_start_radius_is_the_farthest_robot_of_the_start_grid():
+    for n in (1, 2, 10, 25, 50, 99, 200):
+        gx, gy = start_grid(World(robots=n))
+        far = float(np.hypot(gx - 500.0, gy - 500.0).max())
+        assert stats.start_radius(n) == pytest.approx(far, abs=1e-9), n
+    # by hand: 25 robots are 5 x 5, 20 wide, so 10 sqrt 2 from the centre to a corner;
+    # 10 robots are 4 columns x 3 rows, half-spans 7.5 and 5
+    assert stats.start_radius(25) == pytest.approx(10.0 * math.sqrt(2.0))
+    assert stats.start_radius(10, 2.0) == pytest.approx(math.hypot(3.0, 2.0))
+
+
+def test_travel_time_bound_hand_worked_and_monte_carlo():
+    # One robot (no start grid), one target, perceived only on contact: the bound is the mean
+    # distance from the centre of the square to a uniform point, a (sqrt 2 + ln(1 + sqrt 2)) / 6
+    # = 382.598 for a = 1000, over the speed 5, plus the one iteration of collecting.
+    mean_distance = 1000.0 * (math.sqrt(2.0) + math.log(1.0 + math.sqrt(2.0))) / 6.0
+    hand = mean_distance / 5.0 + 1.0
+    assert stats.travel_time_bound(1, 1, 1, target_radius=0.0) == pytest.approx(hand, rel=1e-9)
+    # a lone robot adds one unit of work an iteration: 10 units take 10 iterations, not 1
+    assert stats.travel_time_bound(1, 1, 10, target_radius=0.0) == pytest.approx(hand + 9.0)
     g = np.random.default_rng(11)
-    for m in (1, 10, 50):
+    for robots, m in ((50, 1), (25, 10), (200, 50)):
+        reach = stats.start_radius(robots) + 20.0
         t = g.uniform(0.0, 1000.0, size=(200_000, m, 2))
         d = np.sqrt(((t - 500.0) ** 2).sum(axis=2)).max(axis=1)
-        mc = np.maximum(d - 20.0, 0.0).mean() / 5.0
-        # with 1000 robots the coverage term (~4.5) is below travel, and collection takes 1
-        bound = stats.travel_time_bound(1000, m, 10)
-        assert bound - 1.0 == pytest.approx(mc, rel=3e-3), m
-    # few robots: covering the map dominates, M / (M + 1) * A / (2 r_s v N), plus ceil(10 / 25)
-    assert stats.travel_time_bound(25, 10, 10) == pytest.approx(10 / 11 * 1e6 / (40 * 5 * 25) + 1)
-    # more robots never raise the bound, more targets never lower it
-    assert stats.travel_time_bound(200, 10, 10) <= stats.travel_time_bound(50, 10, 10)
+        mc = np.maximum(d - reach, 0.0).mean() / 5.0 + 1.0
+        assert stats.travel_time_bound(robots, m, 10) == pytest.approx(mc, rel=3e-3), (robots, m)
+    # more targets never lower it; more robots lower it only through the start grid's size
     assert stats.travel_time_bound(50, 20, 10) >= stats.travel_time_bound(50, 10, 10)
+    assert stats.travel_time_bound(200, 10, 10) <= stats.travel_time_bound(25, 10, 10)
     with pytest.raises(ParameterError, match="targets must be"):
         stats.travel_time_bound(50, 0, 10)
+
+
+def test_travel_time_bound_defaults_are_the_worlds():
+    w = World()
+    assert stats.travel_time_bound(50, 10, 10) == stats.travel_time_bound(
+        50, 10, 10, grid_spacing=w.grid_spacing, size=w.size, speed=w.speed,
+        target_radius=w.target_radius,
+    )  # fmt: skip
+
+
+def test_travel_time_bound_stays_below_every_published_mI():
+    """The bound must hold for the paper's own numbers too (Tables 4-6, every strategy). The
+    old coverage term, a^2 / (2 r_s v N) with the sensing radius 20, drew 182.8 at 25 robots:
+    above what a swarm that hears of targets from 200 away needs to find them."""
+    defaults = {"robots": 50, "targets": 10, "collect": 10}
+    key = {"table4": "robots", "table5": "targets", "table6": "collect"}
+    for table, world_key in key.items():
+        paper = pd.read_csv(REPO / "config/paper_values" / f"{table}.csv")
+        for value, d in paper.groupby("value"):
+            w = {**defaults, world_key: int(value)}
+            bound = stats.travel_time_bound(w["robots"], w["targets"], w["collect"])
+            assert bound < d["mI"].min() - 15.0, (table, value, bound, d["mI"].min())
+    assert stats.travel_time_bound(25, 10, 10) == pytest.approx(110.35, abs=0.01)

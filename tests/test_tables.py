@@ -48,6 +48,40 @@ def _world(robots: int, obstacles: int) -> dict:
     return {"robots": robots, "targets": 10, "collect": 10, "obstacles": obstacles}
 
 
+def test_assemble_table_gives_each_mI_its_interval_over_maps(tmp_path):
+    # 3 maps x 2 runs: map means 105, 125, 145 -> mI 125, se 20 / sqrt 3, t_{0.975, 2} 4.3027
+    cells = [
+        _episodes(
+            tmp_path / "a.csv", [0, 0, 1, 1, 2, 2], [0, 1] * 3, [100, 110, 120, 130, 140, 150]
+        ),
+        _episodes(tmp_path / "b.csv", [0, 0], [0, 1], [90, 95]),  # one map: no interval
+    ]
+    specs = [{"strategy": "pfsms", "world": _world(robots, 0)} for robots in (50, 100)]
+    specs[1]["world"]["grid_spacing"] = 2.0
+    spec = {"setting": "population", "world_key": "robots", "cells": specs}
+    df = tables.assemble_table(spec, cells, None, tmp_path / "t.csv").set_index("value")
+    se = 20.0 / math.sqrt(3.0)
+    assert df.loc[50, "maps"] == 3 and df.loc[50, "se_mI"] == pytest.approx(se, abs=5e-4)
+    assert df.loc[50, "mI_low"] == pytest.approx(125.0 - 4.302653 * se, abs=1e-3)
+    assert df.loc[50, "mI_high"] == pytest.approx(125.0 + 4.302653 * se, abs=1e-3)
+    assert df.loc[100, "maps"] == 1 and np.isnan(df.loc[100, ["se_mI", "mI_low", "mI_high"]]).all()
+    # the start grid's spacing travels with the row: the lower bound needs it
+    assert df.loc[50, "grid_spacing"] == World().grid_spacing and df.loc[100, "grid_spacing"] == 2.0
+
+
+def test_slope_table_gives_the_papers_slope_its_interval(tmp_path):
+    rows = [("pfsms", "targets", v, m, se, 40) for v, m, se in ((1, 100.0, 3.0), (5, 120.0, 3.5),
+                                                                (10, 145.0, 4.0))]  # fmt: skip
+    pd.DataFrame(rows, columns=["strategy", "setting", "value", "mI", "se_mI", "maps"]).to_csv(
+        tmp_path / "t.csv", index=False
+    )
+    out = tables.slope_table(tmp_path / "t.csv", None, tmp_path / "s.csv").iloc[0]
+    ref = stats.slope_between([1, 10], [100.0, 145.0], [3.0, 4.0], [39, 39])
+    assert out["slope"] == 5.0 and out["slope_se"] == pytest.approx(ref.stderr, abs=5e-4)
+    assert out["slope_low"] == pytest.approx(ref.ci_low, abs=5e-4)
+    assert out["slope_high"] == pytest.approx(ref.ci_high, abs=5e-4)
+
+
 def test_obstacle_effect_pairs_each_episode_with_its_twin_without_obstacles(tmp_path):
     maps, runs = [0, 0, 1, 1], [0, 1, 0, 1]
     free50 = _episodes(tmp_path / "f50.csv", maps, runs, [100, 110, 120, 130])
@@ -137,6 +171,8 @@ def test_slopes_reproduce_the_papers_figures_12_and_15(tmp_path):
         # the least-squares slope sits inside its own 95% interval, which is not degenerate
         assert (out["lstsq_ci_low"] < out["slope_lstsq"]).all()
         assert (out["slope_lstsq"] < out["lstsq_ci_high"]).all()
+        # the paper's tables have no standard errors: the end-point slope has no interval
+        assert out[["slope_se", "slope_low", "slope_high"]].isna().all().all()
 
 
 def test_wilcoxon_tests_rns_and_rnse_against_every_other_strategy_once(tmp_path):

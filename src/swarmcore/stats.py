@@ -8,7 +8,11 @@
 - :func:`holm`: Holm-Bonferroni adjusted p-values. The paper corrects for nothing; docs/design.md §5
   reports Holm-adjusted values beside the paper's uncorrected pairwise tests (docs/evolution.md §5).
 - :func:`slope`: the least-squares slopes of Figs. 12 and 15 (extra iterations per added target
-  / per added collection time), with a t-based confidence interval the paper does not give.
+  / per added collection time), with a t-based confidence interval the paper does not give;
+  :func:`slope_between`, the paper's own slope through the first and last setting, with an
+  interval from those two cells' standard errors.
+- :func:`mean_interval`: beyond the paper, the 95% interval of a cell's mI, clustered by map
+  (the paper's protocol is maps x runs per map, and the runs of a map share its targets).
 - :func:`paired_difference`: beyond the paper, the change in iterations between two runs of the
   same episodes (the same map and run streams, e.g. with and without obstacles): mean paired
   difference with a t interval, clustered by map, and the Wilcoxon signed-rank test.
@@ -28,15 +32,20 @@ from scipy import stats as _st
 from .errors import ParameterError
 
 __all__ = [
+    "MeanInterval",
     "PairedDifference",
     "RankSum",
     "Slope",
     "Summary",
     "holm",
+    "mean_interval",
     "paired_difference",
     "ranksum",
     "slope",
+    "slope_between",
+    "start_radius",
     "summarize",
+    "travel_time_bound",
 ]
 
 
@@ -181,6 +190,106 @@ def slope(x: Any, y: Any, *, level: float = 0.95) -> Slope:
     )
 
 
+def slope_between(x: Any, mean: Any, stderr: Any, df: Any, *, level: float = 0.95) -> Slope:
+    """The slope of Figs. 12 and 15 as the paper computes it, (m_1 - m_0) / (x_1 - x_0) between
+    two settings, with a ``level`` interval from the standard errors of the two means.
+
+    ``x``, ``mean``, ``stderr`` and ``df`` (each mean's degrees of freedom, G - 1 for G maps,
+    :func:`mean_interval`) hold the two settings. The two cells are taken as independent:
+    stderr = sqrt(se_0^2 + se_1^2) / (x_1 - x_0), on Welch-Satterthwaite's degrees of freedom.
+    Cells of one sweep reuse the same map indices, so their means are, if anything, positively
+    correlated; independence then overstates the variance of the difference, and the interval
+    errs on the wide side. ``intercept`` is the line's at x = 0 and ``n`` is 2.
+    """
+    xs, ms = _sample(x, "x"), _sample(mean, "mean")
+    ses, dfs = _sample(stderr, "stderr"), _sample(df, "df")
+    if not (xs.size == ms.size == ses.size == dfs.size == 2):
+        raise ParameterError("x, mean, stderr and df must each hold the two settings' values")
+    if xs[1] == xs[0]:
+        raise ParameterError("the two settings must differ")
+    if np.any(ses < 0) or np.any(dfs <= 0):
+        raise ParameterError("stderr must be >= 0 and df > 0")
+    if not (0.0 < level < 1.0):
+        raise ParameterError(f"level must be in (0, 1), got {level!r}")
+    run = float(xs[1] - xs[0])
+    b = float(ms[1] - ms[0]) / run
+    var = ses**2
+    se = math.sqrt(float(var.sum())) / abs(run)
+    half = 0.0
+    if se > 0:
+        welch = float(var.sum()) ** 2 / float(np.sum(var**2 / dfs))
+        half = float(_st.t.ppf(0.5 + level / 2.0, welch)) * se
+    return Slope(
+        slope=b,
+        intercept=float(ms[0] - b * xs[0]),
+        ci_low=b - half,
+        ci_high=b + half,
+        stderr=se,
+        n=2,
+        level=level,
+    )
+
+
+# --------------------------------------------------------------------------- clustered mean
+
+
+def _clusters(values: np.ndarray, groups: Any, noun: str = "values") -> tuple[np.ndarray, int]:
+    """Each value's cluster index (0..G-1) and G; without ``groups`` every value is its own."""
+    n = values.size
+    g = np.arange(n) if groups is None else np.asarray(groups)
+    if g.shape != (n,):
+        raise ParameterError(f"groups must label each of the {n} {noun}, got shape {g.shape}")
+    labels, index = np.unique(g, return_inverse=True)
+    if labels.size < 2:
+        raise ParameterError("groups must hold at least 2 distinct labels")
+    return index, int(labels.size)
+
+
+def _clustered_se(values: np.ndarray, index: np.ndarray, k: int) -> float:
+    """The cluster-robust standard error of the mean of ``values`` over ``k`` clusters:
+    sqrt(G / (G - 1) * sum_g (sum_{i in g} (v_i - mean))^2) / n. With equal cluster sizes it
+    is sd(cluster means) / sqrt(G); with one value a cluster, sd(v) / sqrt(n)."""
+    sums = np.bincount(index, weights=values - values.mean(), minlength=k)
+    return math.sqrt(k / (k - 1) * float(sums @ sums)) / values.size
+
+
+@dataclass(frozen=True)
+class MeanInterval:
+    """A mean with its cluster-robust standard error and ``level`` t interval on G - 1 df."""
+
+    mean: float
+    stderr: float
+    ci_low: float
+    ci_high: float
+    n: int
+    groups: int
+    level: float
+
+
+def mean_interval(values: Any, groups: Any = None, *, level: float = 0.95) -> MeanInterval:
+    """The mean of ``values`` (a cell's iterations: its mI) with its ``level`` interval.
+
+    ``groups`` labels each value's cluster, the map of an episode. The paper's protocol is G
+    maps x R runs: the runs of one map share its targets, so they are not independent draws,
+    and sd(iterations) / sqrt(n) would understate the error whenever maps differ in
+    difficulty. The standard error is therefore the cluster-robust one of :func:`_clustered_se`
+    and the interval mean +- t_{(1+level)/2, G-1} * stderr (as :func:`paired_difference`).
+    Censored episodes count with the cap as their value, so with censoring this is an interval
+    for the capped mean (itself below the uncapped one). Needs at least 2 clusters.
+    """
+    v = _sample(values, "values", min_size=2)
+    if not (0.0 < level < 1.0):
+        raise ParameterError(f"level must be in (0, 1), got {level!r}")
+    index, k = _clusters(v, groups)
+    mean = float(v.mean())
+    se = _clustered_se(v, index, k)
+    half = float(_st.t.ppf(0.5 + level / 2.0, k - 1)) * se
+    return MeanInterval(
+        mean=mean, stderr=se, ci_low=mean - half, ci_high=mean + half, n=v.size, groups=k,
+        level=level,
+    )  # fmt: skip
+
+
 # --------------------------------------------------------------------------- paired difference
 
 
@@ -227,16 +336,9 @@ def paired_difference(
         raise ParameterError(f"level must be in (0, 1), got {level!r}")
     d = xb - xa
     n = d.size
-    g = np.arange(n) if groups is None else np.asarray(groups)
-    if g.shape != (n,):
-        raise ParameterError(f"groups must label each of the {n} pairs, got shape {g.shape}")
-    labels, index = np.unique(g, return_inverse=True)
-    k = labels.size
-    if k < 2:
-        raise ParameterError("groups must hold at least 2 distinct labels")
+    index, k = _clusters(d, groups, "pairs")
     mean = float(d.mean())
-    sums = np.bincount(index, weights=d - mean, minlength=k)
-    se = math.sqrt(k / (k - 1) * float(sums @ sums)) / n
+    se = _clustered_se(d, index, k)
     half = float(_st.t.ppf(0.5 + level / 2.0, k - 1)) * se
     means = np.bincount(index, weights=d, minlength=k) / np.bincount(index, minlength=k)
     p = math.nan
@@ -295,25 +397,44 @@ def _area_within(r: float, h: float) -> float:
     return math.pi * r * r - 4.0 * r * r * math.acos(h / r) + 4.0 * h * math.sqrt(r * r - h * h)
 
 
+def start_radius(robots: int, grid_spacing: float = 5.0) -> float:
+    """How far the farthest robot of the start grid is from the map's centre: the grid has
+    ceil(sqrt N) columns and ceil(N / columns) rows ``grid_spacing`` apart, centred on the map
+    (:func:`swarmcore.world.start_grid`), and both corners of its first row are occupied."""
+    n = int(robots)
+    if n < 1:
+        raise ParameterError(f"robots must be an integer >= 1, got {robots!r}")
+    if not grid_spacing >= 0:
+        raise ParameterError(f"grid_spacing must be >= 0, got {grid_spacing!r}")
+    cols = math.ceil(math.sqrt(n))
+    rows = math.ceil(n / cols)
+    return 0.5 * float(grid_spacing) * math.hypot(cols - 1, rows - 1)
+
+
 def travel_time_bound(
     robots: int,
     targets: int,
     collect: int,
     *,
+    grid_spacing: float = 5.0,
     size: float = 1000.0,
     speed: float = 5.0,
     target_radius: float = 20.0,
-    sense_radius: float = 20.0,
 ) -> float:
     """A lower bound on the expected iterations of any strategy (docs/world.md §2.6).
 
-    The paper's own bound (from PFSMS's article) is not published; this reconstruction is
-    ``max(travel, coverage) + ceil(collect / robots)``: *travel*, the expected distance from
-    the centre (where the swarm starts) to the farthest of ``targets`` uniform targets, less
-    the perception radius, over the speed, ``(1/v) int_{r_t}^{sqrt(2) h} (1 - F(r)^M) dr``
-    with F the share of the map within r of the centre; *coverage*, the time a swarm sweeping
-    a band 2 r_s wide needs to reach the last of M uniform targets,
-    ``M / (M + 1) * size^2 / (2 r_s v N)``; and the collection, with every robot working.
+    The paper's own bound (from PFSMS's article) is not published. Ours is what no strategy
+    can beat in this world: the farthest of ``targets`` uniform targets must be reached and
+    then collected. A robot starts at most rho = :func:`start_radius` from the centre, moves
+    at most ``speed`` an iteration and works on a target from within ``target_radius``; at
+    most ``robots`` units of work go into a target an iteration. So every episode lasts at
+    least (max_j d_j - rho - r_t)^+ / v + ceil(collect / robots) iterations, d_j the distance
+    of target j from the centre, and the expectation over maps is
+    ``(1/v) int_{rho + r_t}^{sqrt(2) h} (1 - F(r)^M) dr + ceil(collect / robots)`` with F the
+    share of the map within r of the centre. No term for finding the targets: the fitness
+    field tells a robot of a target from the field's radius (200) away, and a term derived
+    with that radius never exceeds this one at the paper's populations (docs/world.md §2.6).
+    The defaults are :class:`swarmcore.world.World`'s.
     """
     from scipy.integrate import quad
 
@@ -327,6 +448,9 @@ def travel_time_bound(
         return 1.0 - (_area_within(r, h) / (size * size)) ** m
 
     top = math.sqrt(2.0) * h
-    travel = quad(tail, target_radius, top, points=[h], limit=200)[0] / speed
-    coverage = m / (m + 1.0) * size * size / (2.0 * sense_radius * speed * int(robots))
-    return max(travel, coverage) + math.ceil(int(collect) / int(robots))
+    reach = start_radius(robots, grid_spacing) + target_radius
+    travel = 0.0
+    if reach < top:
+        points = [h] if reach < h else None
+        travel = quad(tail, reach, top, points=points, limit=200)[0] / speed
+    return travel + math.ceil(int(collect) / int(robots))

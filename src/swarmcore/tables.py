@@ -36,8 +36,10 @@ def assemble_table(
     ``spec["cells"]`` lists the cell parameters in the order of ``cells`` (their per-episode
     CSVs); ``spec["setting"]`` names the varied quantity and ``spec["world_key"]`` the world
     key it is. Columns: strategy, setting, value, robots, targets, collect, obstacles,
-    episodes, censored, mI, dI, paper_mI, paper_dI, diff_mI, diff_dI (ours minus the paper's)
-    and rel_mI, rel_dI (the difference in % of the paper's value).
+    grid_spacing, episodes, censored, mI, dI, maps, se_mI, mI_low, mI_high (mI's standard
+    error and 95% interval clustered by map, :func:`_mI_interval`), paper_mI, paper_dI,
+    diff_mI, diff_dI (ours minus the paper's) and rel_mI, rel_dI (the difference in % of the
+    paper's value).
     """
     import pandas as pd
 
@@ -46,6 +48,7 @@ def assemble_table(
     rows = []
     for cell, path in zip(spec["cells"], cells, strict=True):
         w = cell["world"]
+        episodes = pd.read_csv(path)
         rows.append(
             {
                 "strategy": cell["strategy"],
@@ -55,7 +58,10 @@ def assemble_table(
                 "targets": w["targets"],
                 "collect": w["collect"],
                 "obstacles": w["obstacles"],
-                **cell_summary(pd.read_csv(path)),
+                # the start grid's size enters the travel-time bound of Figs. 6 and 10
+                "grid_spacing": setting_value(w, "grid_spacing"),
+                **cell_summary(episodes),
+                **_mI_interval(episodes),
             }
         )
     df = pd.DataFrame(rows)
@@ -77,6 +83,9 @@ def assemble_table(
         {
             "mI": 3,
             "dI": 3,
+            "se_mI": 3,
+            "mI_low": 3,
+            "mI_high": 3,
             "paper_mI": 3,
             "paper_dI": 3,
             "diff_mI": 3,
@@ -87,6 +96,35 @@ def assemble_table(
     )
     atomic_write(out, lambda p: df.to_csv(p, index=False))
     return df
+
+
+def _mI_interval(episodes: pd.DataFrame) -> dict[str, Any]:
+    """The 95% interval of a cell's mI over its maps (:func:`swarmcore.stats.mean_interval`):
+    the runs of a map share its targets, so the map is the unit of sampling. NaN with fewer
+    than two maps, where there is nothing to estimate the spread between maps from."""
+    from .stats import mean_interval
+
+    maps = int(episodes["map"].nunique())
+    if maps < 2:
+        nan = float("nan")
+        return {"maps": maps, "se_mI": nan, "mI_low": nan, "mI_high": nan}
+    r = mean_interval(episodes["iterations"].to_numpy(dtype=float), episodes["map"].to_numpy())
+    return {"maps": maps, "se_mI": r.stderr, "mI_low": r.ci_low, "mI_high": r.ci_high}
+
+
+def _between(d: pd.DataFrame) -> dict[str, float]:
+    """The interval of the paper's slope from its two end cells (:func:`stats.slope_between`);
+    NaN for a table without the standard errors (the paper's own tables)."""
+    from .stats import slope_between
+
+    nan = {"slope_se": float("nan"), "slope_low": float("nan"), "slope_high": float("nan")}
+    if not {"se_mI", "maps"} <= set(d.columns):
+        return nan
+    ends = d.iloc[[0, -1]]
+    if ends[["se_mI", "maps"]].isna().to_numpy().any():
+        return nan
+    r = slope_between(ends["value"], ends["mI"], ends["se_mI"], ends["maps"] - 1)
+    return {"slope_se": r.stderr, "slope_low": r.ci_low, "slope_high": r.ci_high}
 
 
 def _ci(lstsq: Any, v: np.ndarray, m: np.ndarray) -> dict[str, float]:
@@ -103,10 +141,13 @@ def slope_table(
 
     ``slope`` is the paper's definition, (mI at the last setting - mI at the first) / (last -
     first): it reproduces every published slope from Tables 5 and 6 to the printed digits
-    (e.g. PFSMS (236.5 - 84.8) / 49 = 3.10). ``slope_lstsq`` is the least-squares slope over
-    all settings with its 95% confidence interval (``lstsq_ci_low``, ``lstsq_ci_high``; NaN
-    with fewer than three settings). Columns: strategy, setting, first, last, slope,
-    slope_lstsq, lstsq_ci_low, lstsq_ci_high, paper_slope, diff, rel (% of the paper's slope).
+    (e.g. PFSMS (236.5 - 84.8) / 49 = 3.10); ``slope_se``, ``slope_low``, ``slope_high`` are
+    its standard error and 95% interval from the two end cells' ``se_mI`` (NaN where the table
+    has none). ``slope_lstsq`` is the least-squares slope over all settings with its 95%
+    confidence interval (``lstsq_ci_low``, ``lstsq_ci_high``; NaN with fewer than three
+    settings). Columns: strategy, setting, first, last, slope, slope_se, slope_low,
+    slope_high, slope_lstsq, lstsq_ci_low, lstsq_ci_high, paper_slope, diff, rel (% of the
+    paper's slope).
     """
     import pandas as pd
 
@@ -127,6 +168,7 @@ def slope_table(
                 "first": int(v[0]),
                 "last": int(v[-1]),
                 "slope": (m[-1] - m[0]) / (v[-1] - v[0]),
+                **_between(d),
                 "slope_lstsq": float(np.polyfit(v, m, 1)[0]),
                 **_ci(lstsq, v, m),
             }
@@ -138,8 +180,8 @@ def slope_table(
     out_df["diff"] = out_df["slope"] - out_df["paper_slope"]
     out_df["rel"] = 100.0 * out_df["diff"] / out_df["paper_slope"]
     out_df = out_df.round(
-        {"slope": 3, "slope_lstsq": 3, "lstsq_ci_low": 3, "lstsq_ci_high": 3, "paper_slope": 3,
-         "diff": 3, "rel": 2}
+        {"slope": 3, "slope_se": 3, "slope_low": 3, "slope_high": 3, "slope_lstsq": 3,
+         "lstsq_ci_low": 3, "lstsq_ci_high": 3, "paper_slope": 3, "diff": 3, "rel": 2}
     )  # fmt: skip
     atomic_write(out, lambda p: out_df.to_csv(p, index=False))
     return out_df
