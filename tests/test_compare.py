@@ -43,6 +43,29 @@ def test_an_mi_difference_comes_with_its_standard_error_and_test():
     assert 0.5 < c["p"] < 0.8
 
 
+def test_a_cells_clustered_standard_error_is_used_where_the_table_has_one():
+    # se_mI (clustered by map) 4.0 and 3.0: se of the difference 5.0, not dI's 50*sqrt(2/1000)
+    ref = ROWS.assign(se_mI=[4.0, 3.0], mI_low=[145.0, 157.8], mI_high=[161.0, 169.8])
+    ours = ref.copy()
+    ours.loc[1, ["mI", "se_mI", "mI_low", "mI_high"]] = [173.0, 4.0, 165.0, 181.0]
+    cells = {c["column"]: c for c in compare_table("table4", ours, ref)}
+    assert cells["mI"]["se"] == pytest.approx(5.0)
+    assert cells["mI"]["p"] == pytest.approx(math.erfc((173.0 - 163.822) / 5.0 / math.sqrt(2)))
+    # Its interval and error move with it: listed, not judged on their own.
+    for col in ("se_mI", "mI_low", "mI_high"):
+        assert cells[col]["note"].startswith("follows") and math.isnan(cells[col]["p"])
+
+
+def test_a_slope_is_tested_with_its_standard_error_and_its_paper_gap_follows_it():
+    ref = pd.DataFrame({"strategy": ["pfsms"], "slope": [4.0], "slope_se": [1.2],
+                        "paper_slope": [3.1], "diff": [0.9], "rel": [29.0]})  # fmt: skip
+    ours = ref.assign(slope=[4.3], diff=[1.2], rel=[38.7])
+    cells = {c["column"]: c for c in compare_table("fig12", ours, ref)}
+    assert cells["slope"]["se"] == pytest.approx(1.2 * math.sqrt(2))
+    assert cells["diff"]["note"].startswith("follows")
+    assert cells["rel"]["note"].startswith("follows")
+
+
 def test_a_row_count_or_column_change_is_one_finding():
     (c,) = compare_table("t", ROWS.iloc[:1], ROWS)
     assert c["note"] == "columns or rows differ"
@@ -67,6 +90,7 @@ def _reference(tmp_path, config):
         (_with(**{"0__episodes": 999}), "within noise"),  # 0.1% off
         (_with(**{"0__episodes": 500}), "differs"),
         (_with(**{"0__strategy": "PFSMS"}), "differs"),
+        (_with(**{"1__paper_mI": 170.0}), "within noise"),  # follows the paper's values
     ],
 )
 def test_the_verdict_of_a_table(tmp_path, ours, verdict):

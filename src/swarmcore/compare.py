@@ -5,13 +5,22 @@ of the default config (``reference/default/``, with ``manifest.json`` naming the
 host and the comparable config it was made with; ``python -m swarmcore.plan.reference`` makes
 it from a build). A build of the same config on any host should match it to the last digit
 (docs/reproducibility.md). Where it does not, each differing cell is listed with its
-difference; for a mean iterations ``mI`` with its ``dI`` and ``episodes`` on the same row, also
-with the difference's standard error and a two-sided test (Welch's, normal approximation:
-1000 episodes a cell), so that a reader can tell a different last digit from a different
-result.
+difference, and a quantity that has a standard error in its table also with the difference's
+standard error and a two-sided test (normal approximation), so that a reader can tell a
+different last digit from a different result:
+
+* ``X`` with a column ``se_X`` or ``X_se`` (a cell's ``mI`` and its ``se_mI``, clustered by
+  map; a slope and ``slope_se``; an obstacle effect ``diff`` and ``diff_se``): the two builds'
+  errors combined, sqrt(se_ours^2 + se_ref^2);
+* ``mI`` without one (Table 3): ``dI`` / sqrt(``episodes``) per build;
+* the columns that follow from a tested one or from the paper's values (its interval and
+  error, ``dI``, ``paper_*``, differences and ratios against the paper, p-values, shares of
+  changed episodes) are listed but not judged on their own;
+* every other number (training errors, censored counts, recorded fitness) differs when it is
+  more than 1% away.
 
 The verdict of a table: ``identical`` (every cell equal as written), ``within noise`` (some
-cells differ, no mI differs at p < 0.01 and no other cell by more than 1% relative), or
+cells differ, no tested quantity at p < 0.01 and no judged number by more than 1%), or
 ``differs``.
 """
 
@@ -69,17 +78,48 @@ def compare_table(name: str, ours: Any, ref: Any) -> list[dict[str, Any]]:
                 out.append(rec)
                 continue
             rec["difference"] = d
-            if c == "mI" and {"dI", "episodes"} <= set(ours.columns):
-                se = math.sqrt(
-                    float(a["dI"]) ** 2 / float(a["episodes"])
-                    + float(b["dI"]) ** 2 / float(b["episodes"])
-                )
+            se = _standard_error(c, a, b)
+            if se is not None:
                 rec["se"] = se
                 rec["p"] = _normal_p(d / se) if se > 0 else 0.0
+            elif _follows(c, ours.columns):
+                rec["note"] = "follows a tested quantity or the paper's values"
             elif float(y) != 0:
                 rec["note"] = f"{100.0 * d / abs(float(y)):+.3g}%"
             out.append(rec)
     return out
+
+
+def _standard_error(column: str, a: Any, b: Any) -> float | None:
+    """The standard error of the difference of ``column`` between rows ``a`` (ours) and ``b``
+    (the reference's), where the table gives one; None where it does not."""
+    for se_col in (f"se_{column}", f"{column}_se"):
+        if se_col in a.index:
+            try:
+                return math.hypot(float(a[se_col]), float(b[se_col]))
+            except (TypeError, ValueError):
+                return None
+    if column == "mI" and {"dI", "episodes"} <= set(a.index):
+        return math.sqrt(
+            float(a["dI"]) ** 2 / float(a["episodes"]) + float(b["dI"]) ** 2 / float(b["episodes"])
+        )
+    return None
+
+
+#: Columns that follow from a tested quantity or from the paper's values, by name.
+FOLLOWING = ("dI", "p", "changed", "slope_lstsq", "best_mI")
+FOLLOWING_PREFIXES = ("se_", "paper_", "rel_", "diff_", "lstsq_")
+FOLLOWING_SUFFIXES = ("_se", "_low", "_high")
+
+
+def _follows(column: str, columns: Any) -> bool:
+    if column in FOLLOWING or column.startswith(FOLLOWING_PREFIXES):
+        return True
+    if column.endswith(FOLLOWING_SUFFIXES):
+        return True
+    # A table's comparison with the paper (``diff``, ``rel`` beside ``paper_<x>``) when it has
+    # no standard error of its own (those with one are tested above).
+    return column in ("diff", "rel") and any(str(c).startswith("paper_") for c in columns)
 
 
 def _verdict(cells: list[dict[str, Any]]) -> str:
@@ -91,7 +131,7 @@ def _verdict(cells: list[dict[str, Any]]) -> str:
         if not math.isnan(c["p"]):
             if c["p"] < ALPHA:
                 return "differs"
-        elif c["column"] not in ("dI",) and not c["column"].startswith(("paper_", "rel_", "diff_")):
+        elif not c["note"].startswith("follows"):
             ref = float(c["reference"])
             if ref != 0 and abs(c["difference"]) > RELATIVE * abs(ref):
                 return "differs"
