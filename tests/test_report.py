@@ -129,16 +129,11 @@ def test_the_report_html_is_byte_identical_across_rebuilds(tmp_path):
 
 def load_config(*names: str) -> dict:
     """config.yaml updated by the given configs, nested keys merged as Snakemake does."""
-
-    def merge(base: dict, new: dict) -> dict:
-        for k, v in new.items():
-            both = isinstance(v, dict) and isinstance(base.get(k), dict)
-            base[k] = merge(base[k], v) if both else v
-        return base
+    from swarmcore.plan.reference import _merge
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
     for n in names:
-        cfg = merge(cfg, yaml.safe_load((REPO / "config" / n).read_text()) or {})
+        _merge(cfg, yaml.safe_load((REPO / "config" / n).read_text()) or {})
     return cfg
 
 
