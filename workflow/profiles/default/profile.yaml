@@ -20,3 +20,8 @@ show-failed-logs: true
 printshellcmds: true
 # Wait this long for output files on slow file systems before calling a job failed.
 latency-wait: 5
+# Run the `run:` rules (the publish copies, the verify target: local, a few lines of file
+# checks each) in threads of this process instead of one new Snakemake process each, which
+# parses the whole workflow again (about 4 s a job, 27 jobs in a smoke build). Jobs with a
+# script run in their own Python process either way.
+force-use-threads: true
