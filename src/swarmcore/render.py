@@ -91,7 +91,7 @@ def record_episode(
 
 
 #: Colours of Table 1's states in the animation (from seaborn's colour-blind palette).
-STATE_COLOURS = {SEARCH: "#0173b2", PROCESSING: "#d55e00", DIFFUSION: "#029e73"}
+STATE_COLOURS = {SEARCH: "#0173b2", PROCESSING: "#d55e00", DIFFUSION: "#cc78bc"}
 #: The states' names in the animation's legend.
 STATE_NAMES = {SEARCH: "search", PROCESSING: "target processing", DIFFUSION: "diffusion"}
 
@@ -112,7 +112,7 @@ def render_episode(
 ) -> int:
     """Animate one episode as a GIF (every ``every``-th iteration); returns its iterations.
 
-    Robots are coloured by state (search blue, target processing orange, diffusion green,
+    Robots are coloured by state (search blue, target processing orange, diffusion pink,
     as the legend says); targets disappear when collected, with their fitness rings. Each
     frame's title names the strategy: ``label``, or the paper's name of the strategy.
     ``progress(frames drawn, frames)`` is called as the frames are drawn.
