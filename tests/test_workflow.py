@@ -45,15 +45,11 @@ def smoke_plan() -> Plan:
 
 def plan_of(over: dict | None = None) -> Plan:
     """The plan of config.yaml updated by ``over`` (nested keys merged, as Snakemake does)."""
-
-    def merge(base: dict, new: dict) -> dict:
-        for k, v in new.items():
-            both = isinstance(v, dict) and isinstance(base.get(k), dict)
-            base[k] = merge(base[k], v) if both else v
-        return base
+    from swarmcore.plan.reference import _merge
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    return plan(merge(cfg, dict(over or {})), repo=REPO)
+    _merge(cfg, dict(over or {}))
+    return plan(cfg, repo=REPO)
 
 
 def copy_repo(dest: Path) -> Path:

@@ -404,6 +404,9 @@ def simulate_reporting(
 ) -> Result:
     """:func:`simulate` of a made strategy in a made world, reporting progress if asked
     (the command line's); its results are :func:`simulate`'s."""
+    if progress is None:
+        return simulate(strategy, world=world, maps=maps, runs_per_map=runs_per_map, seed=seed,
+                        workers=workers)  # fmt: skip
     if maps < 1:
         raise ParameterError(f"maps={maps} is out of range (an integer >= 1)")
     if runs_per_map < 1:
@@ -411,9 +414,6 @@ def simulate_reporting(
     eps = Episodes.grid(seed, maps, runs_per_map)
     warm_up(strategy, world)  # compile outside the timed part
     t0 = time.perf_counter()
-    if progress is None:
-        iters, cens = run_episodes(strategy, world, eps, seed, workers)
-    else:
-        iters, cens = run_episodes_reporting(strategy, world, eps, seed, workers, progress)
+    iters, cens = run_episodes_reporting(strategy, world, eps, seed, workers, progress)
     seconds = time.perf_counter() - t0
     return Result(strategy.name, world, eps.maps, eps.runs, iters, cens, seconds)
