@@ -20,6 +20,7 @@ import yaml
 
 from ..recipe import TrainConfig
 from .reference import _merge
+from .scale import _at
 
 SCHEMA = Path("workflow/schemas/config.schema.yaml")
 SCALES = {
@@ -76,31 +77,26 @@ def _allowed(node: Mapping[str, Any]) -> str:
     return f"{kind} {left}{'' if lo is None else lo}, {'' if hi is None else hi}{right}"
 
 
-def _keys(
-    node: Mapping[str, Any], configs: list[Mapping[str, Any]], path: str = ""
-) -> Iterator[tuple[str, Mapping[str, Any]]]:
-    """Every key of the schema; under an open mapping (train.config, TrainConfig's fields) the
-    keys the configs set, each with the mapping's value schema."""
+def _keys(node: Mapping[str, Any], path: str = "") -> Iterator[tuple[str, Mapping[str, Any]]]:
+    """Every key of the schema, and under train.config (an open mapping there) TrainConfig's
+    fields."""
     props = dict(node.get("properties", {}))
     if path == "train.config":
         props = _train_fields()
     for name, sub in props.items():
         key = f"{path}.{name}" if path else name
         yield key, sub
-        yield from _keys(sub, configs, key)
+        yield from _keys(sub, key)
 
 
-def _value(config: Mapping[str, Any], key: str) -> tuple[bool, Any]:
-    node: Any = config
-    for part in key.split("."):
-        if not isinstance(node, Mapping) or part not in node:
-            return False, None
-        node = node[part]
-    return True, node
+def _value(config: Mapping[str, Any], key: str) -> Any:
+    """The value at a dotted key, None where the config does not set it (no config key is
+    null)."""
+    return _at(config, key.split("."))
 
 
-def _cell(found: bool, value: Any) -> str:
-    if not found or isinstance(value, Mapping):
+def _cell(value: Any) -> str:
+    if value is None or isinstance(value, Mapping):
         return ""
     return "`" + json.dumps(value, separators=(", ", ": ")) + "`"
 
@@ -117,14 +113,14 @@ def render(root: Path = Path(".")) -> str:
         merged[scale] = json.loads(json.dumps(default))
         _merge(merged[scale], over)
     rows = []
-    for key, node in _keys(schema, [default, *merged.values()]):
-        if isinstance(_value(default, key)[1], Mapping):
+    for key, node in _keys(schema):
+        if isinstance(_value(default, key), Mapping):
             cells = ["", "", ""]  # a section: its keys follow
         else:
-            cells = [_cell(*_value(default, key))]
+            cells = [_cell(_value(default, key))]
             for scale in ("smoke", "paper"):
                 here, there = _value(merged[scale], key), _value(default, key)
-                cells.append(_cell(*here) if here != there else "")
+                cells.append(_cell(here) if here != there else "")
         text = " ".join(str(node.get("description", "")).split()).replace("|", "\\|")
         rows.append(f"| `{key}` | {_allowed(node)} | " + " | ".join(cells) + f" | {text} |")
     return _HEAD + "\n".join(rows) + "\n"
