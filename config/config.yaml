@@ -122,3 +122,18 @@ evolve:
   fitness: {seed: 2, maps: 10, runs_per_map: 5}
   # The incumbent re-measured on the sweeps' maps (fresh to the optimiser) at 5 generations.
   remeasure: {maps: 20, runs_per_map: 10, points: 5}
+
+# --- Beyond the paper: DAgger on RNS's own states, RNSD (docs/dagger.md; target dagger) ---
+# Not in `all`: config/dagger.yaml adds rnsd to the strategies, and with it every table and
+# figure gets its column and curve.
+dagger:
+  rounds: 4
+  # Labelled states added a round (balanced as the data set's: dataset.share search samples).
+  samples: 150000
+  # 500 pairs per visited episode, not the data set's 100: the visits are the stage's cost
+  # (an episode of RNS costs what 100 of PFSMS do), and 500 is 5 % of an episode's states.
+  per_episode: 500
+  mode: finetune
+  steps: 3000
+  seed: 0
+  evaluation: {maps: 20, runs_per_map: 10}

@@ -33,3 +33,10 @@ evolve:
   generations: 1
   fitness: {maps: 2, runs_per_map: 2}
   remeasure: {maps: 2, runs_per_map: 2, points: 2}
+# DAgger (target dagger, not in `all`) at toy scale: two rounds of 2000 states, short fine-tunings.
+dagger:
+  rounds: 2
+  samples: 2000
+  per_episode: 100
+  steps: 50
+  evaluation: {maps: 2, runs_per_map: 2}

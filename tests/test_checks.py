@@ -151,6 +151,14 @@ def test_the_default_config_passes():
             lambda c: c["evolve"].update(protocol="racing"),
             r"^evolve.protocol: 'racing' is not one of \['fixed', 'resampled'\]$",
         ),
+        (
+            lambda c: c["dagger"].update(mode="scratch"),
+            r"^dagger.mode: 'scratch' is not one of \['finetune', 'retrain'\]$",
+        ),
+        (
+            lambda c: c["dagger"]["evaluation"].update(maps=1),
+            r"^dagger.evaluation.maps: 1 is less than the minimum of 2$",
+        ),
         (lambda c: c.update(maps=0), r"^maps: 0 is less than the minimum of 1$"),
         (lambda c: c.update(seed="zero"), r"^seed: 'zero' is not of type 'integer'$"),
     ],

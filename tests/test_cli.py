@@ -240,7 +240,7 @@ def test_every_help_has_a_plain_description_an_example_and_every_option_a_help(c
     sim = capsys.readouterr().out
     assert "--robots ROBOTS       population N (default: 50)" in sim
     assert "base seed of maps and runs (default: 0)" in sim  # a default of 0 is shown too
-    assert "{rpso,arpso,iges,tfs,pfsms,rns,rnse}" in sim and "mlp" not in sim
+    assert "{rpso,arpso,iges,tfs,pfsms,rns,rnse,rnsd}" in sim and "mlp" not in sim
 
 
 # -- --format -----------------------------------------------------------------------------------

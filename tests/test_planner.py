@@ -54,7 +54,8 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     assert len(p.store.keys("train")) == networks
     paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
                     "fig9_effect"}  # fmt: skip
-    beyond = {t for n in registry.BEYOND_TARGETS for t in (n, f"{n}_effect")}
+    beyond_sweeps = [t.name for t in registry.TARGETS if t.beyond and t.sweeps]
+    beyond = {t for n in beyond_sweeps for t in (n, f"{n}_effect")} | {"dagger"}
     assert "obstacle_push_effect" in beyond and "obstacle_lookahead" in beyond
     tables = paper_tables | beyond
     assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
@@ -73,8 +74,13 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     for target in registry.BEYOND_TARGETS:
         extra = p.files(target)
         assert f"results/figures/{target}.png" in extra
-        assert f"results/tables/{target}_effect.md" in extra
+        assert f"results/tables/{target}_effect.md" in extra or target == "dagger"
         assert not set(extra) & set(p.files("all"))
+    assert set(p.files("dagger")) == {
+        "results/tables/dagger.csv",
+        "results/figures/dagger.png",
+        "results/figures/dagger.pdf",
+    }
     # the report reads every published table and figure of `all`
     report = p.report.inputs
     assert {o.artefact.key for o in report["tables"]} == {
@@ -239,18 +245,31 @@ def test_plan_rejects_unknown_strategies_and_parameters():
 
 
 def test_learned_strategies_read_the_networks_of_their_stage():
-    cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse"])
+    cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse", "rnsd"])
     p = plan(cfg, repo=REPO)
     cells = [p.store.get("cell", k) for k in p.store.keys("cell")]
     (rns_select,) = [p.store.get("select", k) for k in p.store.keys("select")]
     evolves = [p.store.get("evolve", k) for k in p.store.keys("evolve")]
     gfwa = next(a for a in evolves if a.params["optimiser"] == cfg["evolve"]["optimisers"][0])
+    (dagger,) = [p.store.get("dagger_run", k) for k in p.store.keys("dagger_run")]
+    # DAgger starts from RNS, on stage 1's data set, and knows RNS's seed from its selection
+    assert dagger.inputs["weights"] is rns_select
+    assert (
+        dagger.inputs["dataset"]
+        is rns_select.inputs["weights"][0].inputs["networks"].artefact.inputs["dataset"]
+    )
+    assert dagger.inputs["selection"].name == "summary"
+    assert dagger.params["evaluation"]["seed"] == cfg["seed"]
+    assert dagger.params["recipe"]["net_type"] == cfg["select"]
+    assert {"wilcoxon_population", "wilcoxon_targets"} <= set(p.tables)
     for c in cells:
         weights = c.inputs.get("weights")
         if c.params["strategy"] == "rns":
             assert weights is rns_select
         elif c.params["strategy"] == "rnse":
             assert weights is gfwa
+        elif c.params["strategy"] == "rnsd":
+            assert weights is dagger
         elif c.params["strategy"] == "mlp":  # Table 3: one cell per trained network
             assert weights.rule == "train"
         else:

@@ -13,8 +13,9 @@ reading a pipe gets what it always got) or CSV with a header (``csv``). Everythi
 to stderr: progress (episodes done and time left; by default only on a terminal) and a
 one-line notice before numba compiles the kernels for the first time.
 
-The learned strategies are ``rns`` (a trained network) and ``rnse`` (an evolved one), the
-names of the workflow and its tables; both run the registry's ``mlp`` strategy with
+The learned strategies are ``rns`` (a trained network), ``rnse`` (an evolved one) and, beyond
+the paper, ``rnsd`` (one trained on its own states by DAgger), the names of the workflow and
+its tables; all run the registry's ``mlp`` strategy with
 ``--weights``. ``mlp`` itself is not offered, so that one strategy has one name.
 """
 
@@ -181,8 +182,8 @@ def _strategy(text: str) -> str:
 
     if text in map(simulated_as, LEARNED):
         raise argparse.ArgumentTypeError(
-            f"strategy {text!r} is not offered here: a network runs as 'rns' (trained weights) "
-            "or 'rnse' (evolved weights), each with --weights FILE"
+            f"strategy {text!r} is not offered here: a network runs as 'rns' (trained weights), "
+            "'rnse' (evolved) or 'rnsd' (DAgger), each with --weights FILE"
         )
     if text not in _offered():
         raise argparse.ArgumentTypeError(
@@ -260,11 +261,11 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     sim.add_argument(
         "--strategy", required=True, type=_strategy, metavar=offered,
-        help="the strategy; rns and rnse run a network, from --weights",
+        help="the strategy; rns, rnse and rnsd run a network, from --weights",
     )  # fmt: skip
     sim.add_argument(
         "--weights", type=Path, default=None, metavar="FILE",
-        help="network weights file (strategies rns and rnse, required for them)",
+        help="network weights file (strategies rns, rnse and rnsd, required for them)",
     )  # fmt: skip
     _world_args(sim)
     sim.add_argument("--maps", type=_int_in(1, "maps"), default=40, help="maps under --seed")
@@ -307,7 +308,7 @@ def build_parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     ren.add_argument(
         "--weights", type=Path, default=None, metavar="FILE",
-        help="network weights file, with --gif and --strategy rns or rnse",
+        help="network weights file, with --gif and --strategy rns, rnse or rnsd",
     )  # fmt: skip
     ren.add_argument("--run", type=_int_in(0, "run"), default=0, help="run index on the map")
     ren.add_argument(
@@ -508,7 +509,9 @@ def _make(a: argparse.Namespace) -> Any:
             f"--weights is required for strategy {a.strategy} (a network weights file)"
         )
     if a.strategy not in LEARNED and a.weights is not None:
-        raise UsageError(f"--weights applies to strategies rns and rnse only, not {a.strategy}")
+        raise UsageError(
+            f"--weights applies to strategies rns, rnse and rnsd only, not {a.strategy}"
+        )
     params = {"weights": a.weights} if a.weights is not None else {}
     return make(simulated_as(a.strategy), **params)
 
@@ -539,7 +542,7 @@ def _simulate(a: argparse.Namespace) -> None:
         )
         atomic_write(a.out, lambda p: df.to_csv(p, index=False))
         give_plain_mode(a.out)
-    # rns and rnse both run as mlp: the summary names the one asked for
+    # rns, rnse and rnsd all run as mlp: the summary names the one asked for
     print_record({**res.summary(), "strategy": a.strategy}, fmt)
 
 

@@ -542,3 +542,69 @@ def evolve(
     if ck is not None:
         ck.unlink(missing_ok=True)
     return record
+
+
+# --------------------------------------------------------------------------------------------
+# Beyond the paper: DAgger (docs/dagger.md)
+
+#: The columns of a DAgger run's rounds table, one row per network (0 = RNS).
+DAGGER_COLUMNS = (
+    "network", "mode", "added", "aggregate", "episodes", "visit_heading_error",
+    "visit_state_error", "validation_error", "heading_error", "state_error", "rows", "mI",
+    "ci_low", "ci_high", "censored", "pfsms_mI", "pfsms_ci_low", "pfsms_ci_high", "bound",
+)  # fmt: skip
+
+
+def dagger(
+    spec: Mapping[str, Any],
+    dataset: str | os.PathLike,
+    weights: str | os.PathLike,
+    selection: str | os.PathLike,
+    out: str | os.PathLike,
+    rounds: str | os.PathLike,
+    summary: str | os.PathLike,
+    workers: int = 1,
+) -> dict[str, Any]:
+    """RNS improved by DAgger on its own states (:mod:`swarmcore.dagger`): RNSD.
+
+    ``spec``: ``rounds``, ``samples``, ``per_episode``, ``mode`` (finetune | retrain),
+    ``steps``, ``seed``, ``evaluation`` {seed, maps, runs_per_map}, ``recipe`` (stage 1's
+    TrainConfig fields and ``net_type``; the seed is RNS's, read from ``selection``) and
+    ``world``. The balancing share and the last sampled iteration are the data set's own.
+    Writes the last network to ``out``, one row per network (:data:`DAGGER_COLUMNS`) to
+    ``rounds`` and the run's record, its timings included, to ``summary``.
+    """
+    from .dagger import DaggerConfig, run_dagger
+    from .data import load_dataset
+    from .nets import load_weights, save_weights
+    from .world import World
+
+    data = load_dataset(dataset)
+    chosen = json.loads(Path(selection).read_text())["chosen_seed"]
+    recipe = train_config({**spec["recipe"], "seed": int(chosen)})
+    ev = spec["evaluation"]
+    config = DaggerConfig(
+        rounds=int(spec["rounds"]), samples=int(spec["samples"]),
+        share=float(data.info["share_requested"]), per_episode=int(spec["per_episode"]),
+        max_iteration=int(data.info["max_iteration"]), mode=str(spec["mode"]),
+        steps=int(spec["steps"]), seed=int(spec["seed"]),
+        evaluation=(int(ev["seed"]), int(ev["maps"]), int(ev["runs_per_map"])),
+    )  # fmt: skip
+    net, rows, aggregate = run_dagger(
+        load_weights(weights), data, recipe, World(**spec["world"]), config, int(workers)
+    )
+    save_weights(out, net)
+    df = pd.DataFrame(rows)
+    atomic_write(rounds, lambda p: df[list(DAGGER_COLUMNS)].to_csv(p, index=False))
+    record = {
+        "mode": config.mode,
+        "rounds": config.rounds,
+        "rns_seed": int(chosen),
+        "rns_mI": float(df["mI"].iloc[0]),
+        "rnsd_mI": float(df["mI"].iloc[-1]),
+        "pfsms_mI": float(df["pfsms_mI"].iloc[0]),
+        "aggregate": int(len(aggregate.train)),
+        "seconds": [float(s) for s in df["seconds"]],
+    }
+    write_json(summary, record)
+    return record

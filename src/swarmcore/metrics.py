@@ -29,13 +29,16 @@ LABELS = {
     "pfsms": "PFSMS",
     "rns": "RNS",
     "rnse": "RNSE",
+    "rnsd": "RNSD",
 }
-#: Strategies that run a network, and the stage that makes it.
-LEARNED = {"rns": "select", "rnse": "evolve"}
+#: Strategies that run a network, and the stage that makes it; RNSD (DAgger on RNS's own
+#: states, docs/dagger.md) is beyond the paper.
+LEARNED = {"rns": "select", "rnse": "evolve", "rnsd": "dagger"}
 
 
-#: The strategies the paper tests against every other one (§5: two-sided rank-sum tests).
-TESTED = ("rns", "rnse")
+#: The strategies the paper tests against every other one (§5: two-sided rank-sum tests),
+#: and RNSD, beyond the paper, where it is configured.
+TESTED = ("rns", "rnse", "rnsd")
 
 
 def order(strategies: Sequence[str]) -> list[str]:

@@ -19,6 +19,7 @@ from __future__ import annotations
 import os
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from typing import Any
 
 os.environ.setdefault("SOURCE_DATE_EPOCH", "0")  # reproducible PDF metadata
 
@@ -58,6 +59,7 @@ MARKERS = {
     "pfsms": "o",
     "rns": "P",
     "rnse": "X",
+    "rnsd": "*",
 }
 DASHES = {
     "rpso": (4, 2),
@@ -67,6 +69,7 @@ DASHES = {
     "pfsms": (),
     "rns": (3, 1, 1, 1),
     "rnse": (5, 1),
+    "rnsd": (1, 1),
 }
 DPI = 150
 #: The y label of every mI axis: the name written out, the symbol after it.
@@ -79,6 +82,8 @@ GREY = "#555555"
 
 def _style(strategy: str) -> dict:
     k = PAPER_ORDER.index(strategy) if strategy in PAPER_ORDER else len(PAPER_ORDER)
+    if k >= 7:  # the palette's eighth colour is the grey of the reference lines
+        k += 1
     return {
         "color": PALETTE[k % len(PALETTE)],
         "marker": MARKERS.get(strategy, "o"),
@@ -92,11 +97,15 @@ def _label(strategy: str) -> str:
 
 @contextmanager
 def _figure(
-    png: str | os.PathLike, pdf: str | os.PathLike, figsize: tuple[float, float]
-) -> Iterator[tuple[plt.Figure, plt.Axes]]:
-    """A figure in :data:`STYLE`, laid out and written as PNG and PDF when the block ends."""
+    png: str | os.PathLike,
+    pdf: str | os.PathLike,
+    figsize: tuple[float, float],
+    grid: tuple[int, int] = (1, 1),
+) -> Iterator[tuple[plt.Figure, Any]]:
+    """A figure in :data:`STYLE`, laid out and written as PNG and PDF when the block ends;
+    one axes, or an array of them for another ``grid`` (rows, columns)."""
     with plt.rc_context(STYLE):
-        fig, ax = plt.subplots(figsize=figsize)
+        fig, ax = plt.subplots(*grid, figsize=figsize)
         try:
             yield fig, ax
             fig.tight_layout()
@@ -453,5 +462,51 @@ def evolution_figure(
         ax.set_ylabel(MI_LABEL)
         ax.set_title(spec.get("title", "Fig. 5"))
         ax.legend(loc="best")
+    atomic_write(table, lambda p: df.to_csv(p, index=False))
+    return df
+
+
+def dagger_figure(
+    spec: dict, rounds: str | os.PathLike, png: str | os.PathLike, pdf: str | os.PathLike,
+    table: str | os.PathLike,
+) -> pd.DataFrame:  # fmt: skip
+    """Beyond the paper: DAgger's rounds (swarmcore.dagger), one point per network (0 = RNS):
+    its disagreement with PFSMS on its own states (heading, state; on the evaluation
+    episodes, and on the visit it made for the next round), its validation error on PFSMS's
+    states, and mI with its 95% interval beside PFSMS's on the same episodes and the
+    travel-time lower bound. ``table`` gets the rounds as drawn."""
+    df = pd.read_csv(rounds)
+    x = df["network"]
+    color, other = PALETTE[0], PALETTE[3]
+    with _figure(png, pdf, (9.0, 6.2), grid=(2, 2)) as (fig, axes):
+        (a_head, a_state), (a_vali, a_mi) = axes
+        for ax, col, ylabel, scale in (
+            (a_head, "heading_error", "heading difference to PFSMS (rad)", 1.0),
+            (a_state, "state_error", "states unlike PFSMS's (%)", 100.0),
+        ):
+            ax.plot(x, df[col] * scale, marker="o", color=color,
+                    label="on the evaluation episodes")  # fmt: skip
+            ax.plot(x, df[f"visit_{col}"] * scale, marker="s", color=other, linestyle="--",
+                    label="on the next round's visit (training maps)")  # fmt: skip
+            ax.set_ylabel(ylabel)
+            ax.set_ylim(bottom=0)
+            ax.legend(loc="best")
+        a_vali.plot(x, df["validation_error"], marker="o", color=color)
+        a_vali.set_ylabel("validation error (PFSMS's states)")
+        err = [df["mI"] - df["ci_low"], df["ci_high"] - df["mI"]]
+        a_mi.errorbar(x, df["mI"], yerr=err, marker="o", color=color, capsize=3,
+                      label="network (95% interval)")  # fmt: skip
+        p = df.iloc[0]
+        a_mi.axhspan(p["pfsms_ci_low"], p["pfsms_ci_high"], color=PALETTE[2], alpha=0.2,
+                     label=f"PFSMS {p['pfsms_mI']:.1f} (95% interval)")  # fmt: skip
+        a_mi.axhline(p["pfsms_mI"], color=PALETTE[2], linewidth=1.0)
+        a_mi.axhline(p["bound"], color=GREY, linestyle=":", linewidth=1.0,
+                     label=f"lower bound (travel + collection) {p['bound']:.1f}")  # fmt: skip
+        a_mi.set_ylabel(MI_LABEL)
+        a_mi.legend(loc="best")
+        for ax in (a_head, a_state, a_vali, a_mi):
+            ax.set_xlabel("network (0: RNS; r: after round r)")
+            ax.set_xticks(list(x))
+        fig.suptitle(spec.get("title", "DAgger"))
     atomic_write(table, lambda p: df.to_csv(p, index=False))
     return df

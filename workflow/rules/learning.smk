@@ -159,3 +159,45 @@ rule evolution_figure:
         WHAT_IT_COMPUTES
     script:
         "../scripts/evolution_figure.py"
+
+
+rule dagger_run:
+    """Beyond the paper: RNS trained on its own states labelled by PFSMS (DAgger); RNSD."""
+    input:
+        unpack(store_inputs("dagger_run")),
+    output:
+        **store_outputs("dagger_run"),
+    log:
+        store_log("dagger_run"),
+    benchmark:
+        store_benchmark("dagger_run")
+    threads: config["workers"]
+    resources:
+        mem_mb=4000,
+        runtime=60,
+    params:
+        **store_params("dagger_run"),
+    message:
+        WHAT_IT_COMPUTES
+    script:
+        "../scripts/dagger_run.py"
+
+
+rule dagger_figure:
+    """Beyond the paper: DAgger's rounds, drawn (disagreement, validation error, mI)."""
+    input:
+        unpack(store_inputs("dagger_figure")),
+    output:
+        **store_outputs("dagger_figure"),
+    log:
+        store_log("dagger_figure"),
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        **store_params("dagger_figure"),
+    message:
+        WHAT_IT_COMPUTES
+    script:
+        "../scripts/dagger_figure.py"

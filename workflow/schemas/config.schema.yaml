@@ -8,7 +8,7 @@ description: >
 type: object
 additionalProperties: false
 required: [seed, strategies, strategy_params, maps, runs_per_map, max_iters, workers, defaults,
-           grid_spacing, obstacles, sweeps, dataset, train, table3, select, evolve]
+           grid_spacing, obstacles, sweeps, dataset, train, table3, select, evolve, dagger]
 
 $defs:
   settings:
@@ -33,7 +33,7 @@ properties:
       Strategies in the sweeps, by swarmcore id (swarmcore.strategies.REGISTRY, checked when the
       workflow is parsed); each adds its column to Tables 4-6 and its curve to the figures. The
       paper's seven are rpso, arpso, iges, tfs, pfsms, rns and rnse; rns and rnse need the train
-      and evolve stages. 1 to 16 distinct ids of lower-case letters, digits and underscores.
+      and evolve stages; rnsd, beyond the paper, the dagger stage (config/dagger.yaml). 1 to 16 distinct ids of lower-case letters, digits and underscores.
     type: array
     minItems: 1
     maxItems: 16
@@ -426,3 +426,56 @@ properties:
           maps: {type: integer, minimum: 1, maximum: 10000, description: Maps.}
           runs_per_map: {type: integer, minimum: 1, maximum: 10000, description: Runs per map.}
           points: {type: integer, minimum: 2, maximum: 1000, description: Generations re-measured.}
+
+  dagger:
+    description: >
+      Beyond the paper (swarmcore.learning.dagger, docs/dagger.md; target dagger, not in
+      `all`): RNS trained on the states it visits itself, labelled with PFSMS's decisions
+      (DAgger, Ross, Gordon and Bagnell 2011); the result is the strategy rnsd (RNSD). Each
+      round simulates the current network on the data set's training maps, adds 'samples'
+      labelled states balanced as the data set's, and trains on the aggregate.
+    type: object
+    additionalProperties: false
+    required: [rounds, samples, per_episode, mode, steps, seed, evaluation]
+    properties:
+      rounds: {type: integer, minimum: 1, maximum: 100, description: Rounds. Range 1 to 100.}
+      samples:
+        description: Labelled states added a round, after balancing. Range 1 to 10000000.
+        type: integer
+        minimum: 1
+        maximum: 10000000
+      per_episode:
+        description: >
+          (iteration, robot) pairs drawn per visited episode, as the data set's per_episode
+          (more per episode: fewer episodes to simulate, more alike samples). Range 1 to 9950
+          (50 robots x 199 iterations at most).
+        type: integer
+        minimum: 1
+        maximum: 9950
+      mode:
+        description: >
+          finetune: the current network trained on for 'steps' steps, Eq. 3's rate carried on
+          from where stage 1's schedule ended; retrain: stage 1's recipe afresh on the
+          aggregate each round (its full train.config.max_steps).
+        enum: [finetune, retrain]
+      steps:
+        description: Fine-tuning steps a round (mode finetune). Range 0 to 10000000.
+        type: integer
+        minimum: 0
+        maximum: 10000000
+      seed:
+        description: Seed of the fine-tunings' batches and dropout masks. Range 0 to 2**32 - 1.
+        type: integer
+        minimum: 0
+        maximum: 4294967295
+      evaluation:
+        description: >
+          The episodes every network of the run is measured on (mI with its 95% interval, the
+          disagreement with PFSMS): the sweeps' maps of 'seed', as stage 2's re-measurements;
+          no choice is made on them.
+        type: object
+        additionalProperties: false
+        required: [maps, runs_per_map]
+        properties:
+          maps: {type: integer, minimum: 2, maximum: 10000, description: Maps (at least 2, the interval is clustered by map).}
+          runs_per_map: {type: integer, minimum: 1, maximum: 10000, description: Runs per map.}

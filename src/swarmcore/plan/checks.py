@@ -44,7 +44,7 @@ def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
         if name == "mlp":
             raise ConfigError(
                 "strategies: 'mlp' needs a weights file; the workflow runs its networks as 'rns' "
-                "(trained) and 'rnse' (evolved)"
+                "(trained), 'rnse' (evolved) and 'rnsd' (DAgger)"
             )
         if name not in REGISTRY:
             known = ", ".join(sorted(set(REGISTRY) - {"mlp"}) + sorted(LEARNED))

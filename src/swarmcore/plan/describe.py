@@ -235,6 +235,13 @@ class Catalogue:
             f"{int(fit['maps']) * int(fit['runs_per_map'])} fitness episodes, {sample} (Fig. 5)"
         )
 
+    def _dagger_run(self, a: store.Artefact) -> str:
+        p = a.params
+        return (
+            f"RNSD: RNS trained on its own states labelled by PFSMS (DAgger), {p['rounds']} "
+            f"rounds of {p['samples']:,} samples, {p['mode']} (beyond the paper)"
+        )
+
     def _sweep_table(self, a: store.Artefact) -> str:
         p = a.params
         target = self.sweep_target.get(p["sweep"], p["sweep"])

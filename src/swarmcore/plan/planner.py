@@ -341,7 +341,47 @@ class Planner:
                 {"histories": [store.Output(r, "history") for r in runs]},
             )
             self.plan.figures[item.name] = self.plan.tables[item.name] = fig
-        self.learned = {"rns": rns, "rnse": runs[0]}
+        self.learned = {"rns": rns, "rnse": runs[0], "rnsd": self.dagger(ds, rns, recipe)}
+
+    def dagger(
+        self, ds: store.Artefact, rns: store.Artefact, recipe: Mapping[str, Any]
+    ) -> store.Artefact:
+        """Beyond the paper: RNS trained on its own states labelled by PFSMS (DAgger,
+        docs/dagger.md), and the figure of its rounds; RNSD's cells read the result."""
+        dg = self.config["dagger"]
+        ev = dg["evaluation"]
+        spec = {
+            **{k: dg[k] for k in ("rounds", "samples", "per_episode", "mode", "steps", "seed")},
+            # the sweeps' maps, as stage 2's re-measurements: no choice is made on them
+            "evaluation": {
+                "seed": self.seed,
+                "maps": int(ev["maps"]),
+                "runs_per_map": int(ev["runs_per_map"]),
+            },  # fmt: skip
+            "recipe": {"net_type": self.config["select"], **recipe},
+            "world": self.world(),
+        }
+        seeds = {
+            "seed": int(dg["seed"]),
+            "dataset_seed": int(self.config["dataset"]["seed"]),
+            "evaluation_seed": self.seed,
+            "derivation": "visits: the data set's training maps, run r in round r; samples: "
+            "swarmcore.rng (dataset seed, 20, map, run); fine-tuning: (seed, 40, round)",
+        }
+        run = self.add(
+            "dagger_run",
+            spec,
+            {"dataset": ds, "weights": rns, "selection": store.Output(rns, "summary")},
+            seeds,
+        )
+        for item in reg.items(reg.DaggerRounds):
+            fig = self.add(
+                "dagger_figure",
+                {"figure": item.name, "title": item.title},
+                {"rounds": store.Output(run, "rounds")},
+            )
+            self.plan.figures[item.name] = self.plan.tables[item.name] = fig
+        return run
 
     # -- the sweeps -------------------------------------------------------------------------
 

@@ -104,6 +104,19 @@ class Evolution:
 
 
 @dataclass(frozen=True)
+class DaggerRounds:
+    """Beyond the paper: the rounds of DAgger on RNS (docs/dagger.md), a figure and its table:
+    per network, the disagreement with PFSMS on its own states, the validation error and mI
+    with its 95% interval beside PFSMS's and the travel-time bound."""
+
+    table: ClassVar[bool] = True  # publishes results/tables/<name>.csv
+    figure: ClassVar[bool] = True  # publishes results/figures/<name>.png, .pdf
+
+    name: str
+    title: str
+
+
+@dataclass(frozen=True)
 class SweepFigure:
     """mI or dI of every strategy against a sweep's setting; ``bound`` draws the travel-time
     lower bound (beyond the paper)."""
@@ -143,8 +156,8 @@ class WorldFigure:
 
 
 Item = (
-    SweepTable | Slopes | EffectTable | NetworkTable | Evolution | SweepFigure | EffectFigure
-    | WorldFigure
+    SweepTable | Slopes | EffectTable | NetworkTable | Evolution | DaggerRounds | SweepFigure
+    | EffectFigure | WorldFigure
 )  # fmt: skip
 
 
@@ -363,6 +376,20 @@ TARGETS: tuple[Target, ...] = (
     Target(
         "report",
         "The report: every table and figure, ours beside the paper's (papermill notebook).",
+    ),
+    # Beyond the paper: DAgger on RNS's own states (RNSD). Its sweeps are the paper's with
+    # rnsd among the strategies (config/dagger.yaml).
+    Target(
+        "dagger",
+        "Beyond the paper, not in `all`: RNS trained on its own states labelled by PFSMS "
+        "(DAgger, RNSD), round by round; with rnsd in `strategies` (config/dagger.yaml) RNSD "
+        "joins every table and figure.",
+        (
+            DaggerRounds(
+                "dagger", "Beyond the paper: DAgger on RNS's own states (50 robots, 10 targets)"
+            ),
+        ),
+        beyond=True,
     ),
     # Beyond the paper: how many obstacles it takes for the avoidance rule to cost anything.
     beyond_sweep(

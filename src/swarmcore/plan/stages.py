@@ -113,6 +113,16 @@ STAGES: dict[str, Stage] = {
         "evolve.py",
         {"weights": "weights.pt", "history": "history.csv", "summary": "summary.json"},
     ),
+    "dagger_run": Stage(
+        ("swarmcore.learning:dagger",),
+        "dagger_run.py",
+        {"weights": "weights.pt", "rounds": "rounds.csv", "summary": "summary.json"},
+    ),
+    "dagger_figure": Stage(
+        ("swarmcore.plots:dagger_figure",),
+        "dagger_figure.py",
+        {"png": "figure.png", "pdf": "figure.pdf", "table": "rounds.csv"},
+    ),
     "verdict": Stage(
         ("swarmcore.compare:verify",),
         "verdict.py",

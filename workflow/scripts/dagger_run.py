@@ -1,0 +1,20 @@
+"""Adapter: RNS -> RNSD by DAgger on its own states (swarmcore.learning.dagger)."""
+
+import logging
+
+from _stage import stage
+
+with stage(snakemake) as params:
+    from swarmcore.learning import dagger
+
+    rec = dagger(
+        params.spec,
+        snakemake.input.dataset,
+        snakemake.input.weights,
+        snakemake.input.selection,
+        snakemake.output.weights,
+        snakemake.output.rounds,
+        snakemake.output.summary,
+        workers=snakemake.threads,
+    )
+    logging.info("summary %s", rec)
