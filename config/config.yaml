@@ -136,4 +136,5 @@ dagger:
   mode: finetune
   steps: 3000
   seed: 0
-  evaluation: {maps: 20, runs_per_map: 10}
+  # Every network of a run on the same 1000 episodes, on maps of `seed` after the sweeps'.
+  evaluation: {maps: 40, runs_per_map: 25}

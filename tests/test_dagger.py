@@ -151,7 +151,7 @@ def test_a_late_start_of_eq3_barely_moves_the_network(data, net):
 def _spec(**over):
     spec = {
         "rounds": 2, "samples": 400, "per_episode": 60, "mode": "finetune", "steps": 20,
-        "seed": 0, "evaluation": {"seed": 0, "maps": 2, "runs_per_map": 2},
+        "seed": 0, "evaluation": {"seed": 0, "maps": 2, "runs_per_map": 2, "first_map": 3},
         "recipe": {"net_type": "ReLU_NoSAE", "max_steps": 100, "batch": 100, "eval_every": 100,
                    "heading_error": "wrapped"},
         "world": WORLD.as_dict(),
@@ -220,7 +220,7 @@ def test_bad_dagger_settings_name_the_field():
     with pytest.raises(ParameterError, match="dagger.rounds=0 is out of range"):
         dagger.DaggerConfig(rounds=0)
     with pytest.raises(ParameterError, match="dagger.evaluation: at least 2 maps"):
-        dagger.DaggerConfig(evaluation=(0, 1, 5))
+        dagger.DaggerConfig(evaluation=(0, 1, 5, 0))
 
 
 def test_visited_samples_record_what_the_learner_did_before_relabelling(data):

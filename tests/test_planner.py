@@ -259,7 +259,9 @@ def test_learned_strategies_read_the_networks_of_their_stage():
         is rns_select.inputs["weights"][0].inputs["networks"].artefact.inputs["dataset"]
     )
     assert dagger.inputs["selection"].name == "summary"
+    # evaluated on maps of the sweeps' seed that no sweep runs
     assert dagger.params["evaluation"]["seed"] == cfg["seed"]
+    assert dagger.params["evaluation"]["first_map"] == cfg["maps"]
     assert dagger.params["recipe"]["net_type"] == cfg["select"]
     assert {"wilcoxon_population", "wilcoxon_targets"} <= set(p.tables)
     for c in cells:

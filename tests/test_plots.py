@@ -160,6 +160,38 @@ def test_slope_figure_draws_each_slope_with_its_interval(tmp_path, drawn):
 
 def test_every_strategy_has_its_own_marker_and_dash_pattern():
     """What keeps the curves apart in grey scale, where their colours are alike."""
-    strategies = plots.PAPER_ORDER
+    strategies = (*plots.PAPER_ORDER, "rnsd")
     assert len({plots.MARKERS[s] for s in strategies}) == len(strategies)
     assert len({plots.DASHES[s] for s in strategies}) == len(strategies)
+    colours = [plots._style(s)["color"] for s in strategies]
+    assert len(set(colours)) == len(colours) and plots.PALETTE[7] not in colours
+
+
+def test_dagger_figure_draws_each_networks_interval_pfsms_and_the_bound(tmp_path, drawn):
+    from swarmcore.learning import DAGGER_COLUMNS
+
+    rows = []
+    for k, m in enumerate((170.0, 165.0, 160.0)):
+        row = dict.fromkeys(DAGGER_COLUMNS, 0.0)
+        row.update(network=k, mode="finetune", mI=m, ci_low=m - 6, ci_high=m + 7,
+                   heading_error=0.07 - k / 100, state_error=0.002, pfsms_mI=153.0,
+                   pfsms_ci_low=148.0, pfsms_ci_high=158.0, bound=105.0,
+                   visit_heading_error=np.nan if k == 2 else 0.08,
+                   validation_error=0.004)  # fmt: skip
+        rows.append(row)
+    src = tmp_path / "rounds.csv"
+    pd.DataFrame(rows).to_csv(src, index=False)
+    df = plots.dagger_figure({"title": "T"}, src, tmp_path / "f.png", tmp_path / "f.pdf",
+                             tmp_path / "t.csv")  # fmt: skip
+    (fig,) = drawn
+    head, state, vali, mi = fig.axes
+    assert sorted((lo, hi) for _, lo, hi in _errorbar_segments(mi)) == [
+        (154.0, 167.0),
+        (159.0, 172.0),
+        (164.0, 177.0),
+    ]
+    levels = {round(float(ln.get_ydata()[0]), 6) for ln in mi.lines if len(ln.get_ydata()) == 2}
+    assert {153.0, 105.0} <= levels
+    np.testing.assert_allclose(head.lines[0].get_ydata(), [0.07, 0.06, 0.05])
+    assert "mI" in mi.get_ylabel() and fig.texts[0].get_text() == "T"
+    assert pd.read_csv(tmp_path / "t.csv").equals(df)

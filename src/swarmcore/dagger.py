@@ -29,8 +29,10 @@ rounds; round r:
    of those episodes, how far its decisions are from PFSMS's on the same features (the mean
    wrapped heading difference in radians, the share of different states).
 
-The evaluation episodes are the sweeps' own maps (as the re-measurements of stage 2): no
-choice is made on them, the run keeps its last network whatever they say.
+The evaluation episodes are maps of the sweeps' seed that no sweep runs (the planner starts
+them after the sweeps' maps): RNS was chosen on the sweeps' own 50-robot episodes, so there
+network 0 would carry the winner's curse of that choice. No choice is made on them either,
+the run keeps its last network whatever they say.
 """
 
 from __future__ import annotations
@@ -54,7 +56,7 @@ from .dataset import _in_order, _Kind, record
 from .engine import Episodes, run_batch, warm_up
 from .errors import ParameterError
 from .nets import Weights
-from .stats import mean_interval
+from .stats import mean_interval, travel_time_bound
 from .strategies.base import Step, Strategy
 from .strategies.mlp import MLP
 from .strategies.pfsms import DEFAULTS as PFSMS_DEFAULTS
@@ -371,7 +373,7 @@ class DaggerConfig:
     mode: str = "finetune"  # finetune | retrain
     steps: int = 3000  # fine-tuning steps a round
     seed: int = 0  # keys the fine-tunings' batches and dropout masks
-    evaluation: tuple[int, int, int] = (0, 20, 10)  # (seed, maps, runs per map)
+    evaluation: tuple[int, int, int, int] = (0, 40, 25, 40)  # (seed, maps, runs, first map)
     maps_per_task: int = 50
 
     def __post_init__(self) -> None:
@@ -407,12 +409,9 @@ def run_dagger(
     TrainConfig of RNS (its seed RNS's). Returns the last network, one row per network
     (0 = RNS) and the aggregate data set of the last round."""
     log = log or _log
-    ev_seed, ev_maps, ev_runs = config.evaluation
-    ev_world = world
-    episodes = Episodes.grid(ev_seed, ev_maps, ev_runs, 0)
-    pfsms = evaluate(PFSMS(), ev_world, episodes, ev_seed, workers)
-    from .stats import travel_time_bound
-
+    ev_seed, ev_maps, ev_runs, ev_first = config.evaluation
+    episodes = Episodes.grid(ev_seed, ev_maps, ev_runs, ev_first)
+    pfsms = evaluate(PFSMS(), world, episodes, ev_seed, workers)
     bound = travel_time_bound(
         world.robots, world.targets, world.collect, grid_spacing=world.grid_spacing
     )
@@ -424,7 +423,7 @@ def run_dagger(
     for r in range(config.rounds + 1):
         t0 = time.perf_counter()
         learner = MLP(params={"weights": current})
-        ev = evaluate(learner, ev_world, episodes, ev_seed, workers)
+        ev = evaluate(learner, world, episodes, ev_seed, workers)
         row = {
             "network": r, "mode": config.mode, "added": sum(len(a) for a in added),
             "aggregate": len(aggregate.train),

@@ -568,7 +568,7 @@ def dagger(
     """RNS improved by DAgger on its own states (:mod:`swarmcore.dagger`): RNSD.
 
     ``spec``: ``rounds``, ``samples``, ``per_episode``, ``mode`` (finetune | retrain),
-    ``steps``, ``seed``, ``evaluation`` {seed, maps, runs_per_map}, ``recipe`` (stage 1's
+    ``steps``, ``seed``, ``evaluation`` {seed, maps, runs_per_map, first_map}, ``recipe`` (stage 1's
     TrainConfig fields and ``net_type``; the seed is RNS's, read from ``selection``) and
     ``world``. The balancing share and the last sampled iteration are the data set's own.
     Writes the last network to ``out``, one row per network (:data:`DAGGER_COLUMNS`) to
@@ -588,7 +588,8 @@ def dagger(
         share=float(data.info["share_requested"]), per_episode=int(spec["per_episode"]),
         max_iteration=int(data.info["max_iteration"]), mode=str(spec["mode"]),
         steps=int(spec["steps"]), seed=int(spec["seed"]),
-        evaluation=(int(ev["seed"]), int(ev["maps"]), int(ev["runs_per_map"])),
+        evaluation=(int(ev["seed"]), int(ev["maps"]), int(ev["runs_per_map"]),
+                    int(ev["first_map"])),
     )  # fmt: skip
     net, rows, aggregate = run_dagger(
         load_weights(weights), data, recipe, World(**spec["world"]), config, int(workers)

@@ -5,6 +5,8 @@
 # (workflow/rules/common.smk); swarmcore.learning holds what each rule runs. The chain data set
 # -> trainings -> RNS -> evolution is the longest path of `all`, so its jobs go first when
 # cores are free (chain_priority, workflow/rules/common.smk); the sweeps fill the other cores.
+# Beyond the paper, dagger_run trains RNS on its own states labelled by PFSMS (DAgger) into
+# RNSD (docs/dagger.md); only the target dagger and configs with rnsd in strategies ask for it.
 
 
 rule dataset:

@@ -471,8 +471,8 @@ properties:
       evaluation:
         description: >
           The episodes every network of the run is measured on (mI with its 95% interval, the
-          disagreement with PFSMS): the sweeps' maps of 'seed', as stage 2's re-measurements;
-          no choice is made on them.
+          disagreement with PFSMS): maps of 'seed' that no sweep runs (those after the sweeps'
+          'maps'), since RNS was chosen on the sweeps' own; no choice is made on them.
         type: object
         additionalProperties: false
         required: [maps, runs_per_map]

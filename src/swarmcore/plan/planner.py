@@ -352,11 +352,13 @@ class Planner:
         ev = dg["evaluation"]
         spec = {
             **{k: dg[k] for k in ("rounds", "samples", "per_episode", "mode", "steps", "seed")},
-            # the sweeps' maps, as stage 2's re-measurements: no choice is made on them
+            # maps of the sweeps' seed that no sweep runs: RNS was chosen on the sweeps' own
+            # 50-robot episodes, and would carry that choice's winner's curse there
             "evaluation": {
                 "seed": self.seed,
                 "maps": int(ev["maps"]),
                 "runs_per_map": int(ev["runs_per_map"]),
+                "first_map": int(self.config["maps"]),
             },  # fmt: skip
             "recipe": {"net_type": self.config["select"], **recipe},
             "world": self.world(),
