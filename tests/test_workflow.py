@@ -556,6 +556,30 @@ def test_the_obstacle_rule_targets_beyond_the_paper_build_alone(built, tmp_path)
     assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}
 
 
+def test_the_dagger_target_beyond_the_paper_builds_on_rns_and_rnsd_joins_the_sweeps(
+    built, tmp_path
+):
+    repo = built["repo"]
+    configs = ["config/smoke.yaml"]
+    # RNS and the data set are those `all` built: the DAgger run and its figure only
+    counts = job_counts(smk(repo, "-n", "dagger", configs=configs))
+    assert counts == {
+        "dagger_run": 1, "dagger_figure": 1, "publish_table": 1, "publish_figure": 1,
+        "dagger": 1,
+    }  # fmt: skip
+    r = smk(repo, "dagger", configs=configs)
+    assert r.returncode == 0, output(r)[-3000:]
+    rounds = pd.read_csv(repo / "results/tables/dagger.csv")
+    assert list(rounds["network"]) == list(range(SMOKE["dagger"]["rounds"] + 1))
+    assert (repo / "results/figures/dagger.png").is_file()
+    assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}  # nor in the report
+    # with rnsd among the strategies its cells read the run just made, which stays
+    with_rnsd = tmp_path / "rnsd.yaml"
+    with_rnsd.write_text("strategies: [pfsms, rnsd]\n")
+    counts = job_counts(smk(repo, "-n", "table4", configs=[*configs, str(with_rnsd)]))
+    assert "dagger_run" not in counts and counts["cell"] == len(SMOKE["sweeps"]["population"])
+
+
 def test_an_unrelated_key_reruns_nothing(built, tmp_path):
     repo = built["repo"]
     assert (

@@ -359,7 +359,7 @@ class Planner:
                 "maps": int(ev["maps"]),
                 "runs_per_map": int(ev["runs_per_map"]),
                 "first_map": int(self.config["maps"]),
-            },  # fmt: skip
+            },
             "recipe": {"net_type": self.config["select"], **recipe},
             "world": self.world(),
         }
