@@ -127,13 +127,17 @@ evolve:
 # Not in `all`: config/dagger.yaml adds rnsd to the strategies, and with it every table and
 # figure gets its column and curve.
 dagger:
-  rounds: 4
+  # Two rounds of retraining: measured on 1000 fresh episodes, RNSD 155.9 against RNS's 162.8
+  # (PFSMS 148.6), where four rounds of fine-tuning (3000 steps each) left it at 163.7; two
+  # retrainings (57 k steps each, one core) are about the stage's 20 minutes (docs/dagger.md §3).
+  rounds: 2
   # Labelled states added a round (balanced as the data set's: dataset.share search samples).
   samples: 150000
   # 500 pairs per visited episode, not the data set's 100: the visits are the stage's cost
   # (an episode of RNS costs what 100 of PFSMS do), and 500 is 5 % of an episode's states.
   per_episode: 500
-  mode: finetune
+  mode: retrain
+  # Fine-tuning steps a round (mode finetune only).
   steps: 3000
   seed: 0
   # Every network of a run on the same 1000 episodes, on maps of `seed` after the sweeps'.

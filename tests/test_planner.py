@@ -264,6 +264,10 @@ def test_learned_strategies_read_the_networks_of_their_stage():
     assert dagger.params["evaluation"]["first_map"] == cfg["maps"]
     assert dagger.params["recipe"]["net_type"] == cfg["select"]
     assert {"wilcoxon_population", "wilcoxon_targets"} <= set(p.tables)
+    # with RNSD in the sweeps the report draws its rounds; without, it does not
+    assert p.figures["dagger"].key in {o.artefact.key for o in p.report.inputs["figures"]}
+    without = plan(dict(cfg, strategies=["pfsms", "rns"]), repo=REPO)
+    assert "dagger" not in without.report.params["names"]["figures"]
     for c in cells:
         weights = c.inputs.get("weights")
         if c.params["strategy"] == "rns":

@@ -582,11 +582,16 @@ class Planner:
 
     def report(self) -> store.Artefact:
         """The report: every published table and figure of the paper's targets, and the
-        claims (the targets beyond the paper are left out)."""
+        claims (the targets beyond the paper are left out, but for DAgger's rounds when RNSD
+        is among the strategies)."""
         p = self.plan
         paper = self._paper
 
         p_tables, p_figures = paper(p.tables), paper(p.figures)
+        if "rnsd" in self.strategies:  # RNSD asked for (beyond the paper): its rounds too
+            for item in reg.items(reg.DaggerRounds):
+                p_tables[item.name] = p.tables[item.name]
+                p_figures[item.name] = p.figures[item.name]
         tables = {n: store.Output(a, "table") for n, a in p_tables.items()}
         figures = {n: store.Output(a, "png") for n, a in p_figures.items()}
         markdown = {n: store.Output(a, "markdown") for n, a in paper(p.markdown).items()}
