@@ -578,6 +578,18 @@ def test_the_dagger_target_beyond_the_paper_builds_on_rns_and_rnsd_joins_the_swe
     with_rnsd.write_text("strategies: [pfsms, rnsd]\n")
     counts = job_counts(smk(repo, "-n", "table4", configs=[*configs, str(with_rnsd)]))
     assert "dagger_run" not in counts and counts["cell"] == len(SMOKE["sweeps"]["population"])
+    # built in a copy (the other tests read `built` as the smoke config left it): RNSD's
+    # column in Table 4, its rank-sum tests, and DAgger's rounds drawn in the report
+    copy = tmp_path / "with_rnsd"
+    shutil.copytree(repo, copy, symlinks=True)
+    r = smk(copy, "table4", "report", configs=[*configs, str(with_rnsd)])
+    assert r.returncode == 0, output(r)[-3000:]
+    table4 = pd.read_csv(copy / "results/tables/table4.csv")
+    assert set(table4["strategy"]) == {"pfsms", "rnsd"}
+    tests = pd.read_csv(copy / "results/tables/wilcoxon_population.csv")
+    assert set(tests["strategy"]) == {"rnsd"} and set(tests["other"]) == {"pfsms"}
+    report = (copy / "results/report/index.html").read_text()
+    assert "beyond the paper: dagger" in report
 
 
 def test_an_unrelated_key_reruns_nothing(built, tmp_path):
