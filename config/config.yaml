@@ -140,6 +140,11 @@ dagger:
   mode: retrain
   # Fine-tuning steps a round (mode finetune only).
   steps: 3000
+  # torch threads of the stage's trainings, not stage 1's one: the stage runs alone, and a
+  # retraining on one thread left the second core idle for 18 of its 21 minutes. Part of the
+  # key (MKL's reproducibility assumes a fixed count); a ReLU retraining's weights measured
+  # bitwise the same at 1 and 2 (docs/dagger.md §2).
+  threads: 2
   seed: 0
   # Every network of a run on the same 1000 episodes, on maps of `seed` after the sweeps'.
   evaluation: {maps: 40, runs_per_map: 25}

@@ -39,4 +39,5 @@ dagger:
   samples: 2000
   per_episode: 100
   steps: 50
+  threads: 2
   evaluation: {maps: 2, runs_per_map: 2}

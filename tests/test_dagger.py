@@ -151,7 +151,8 @@ def test_a_late_start_of_eq3_barely_moves_the_network(data, net):
 def _spec(**over):
     spec = {
         "rounds": 2, "samples": 400, "per_episode": 60, "mode": "finetune", "steps": 20,
-        "seed": 0, "evaluation": {"seed": 0, "maps": 2, "runs_per_map": 2, "first_map": 3},
+        "threads": 1, "seed": 0,
+        "evaluation": {"seed": 0, "maps": 2, "runs_per_map": 2, "first_map": 3},
         "recipe": {"net_type": "ReLU_NoSAE", "max_steps": 100, "batch": 100, "eval_every": 100,
                    "heading_error": "wrapped"},
         "world": WORLD.as_dict(),
@@ -200,15 +201,23 @@ def test_a_dagger_run_writes_its_rounds_and_repeats_itself_whatever_the_workers(
     assert rounds2.read_bytes() == rounds.read_bytes()
 
 
-def test_retraining_is_stage_1s_recipe_afresh_on_the_aggregate(tmp_path, data, net):
-    _, (w, rounds, _) = _run(tmp_path, data, net, "re", mode="retrain", rounds=1)
+def test_retraining_is_stage_1s_recipe_afresh_on_the_aggregate_whatever_its_threads(
+    tmp_path, data, net
+):
+    # the stage's trainings on 2 torch threads, the reference on stage 1's one: a ReLU
+    # network's supervised steps are bitwise the same (docs/dagger.md §2); batch 500, the
+    # default's, whose activations are large enough for ATen to split them among threads
+    recipe = {**_spec()["recipe"], "batch": 500}
+    _, (w, rounds, _) = _run(
+        tmp_path, data, net, "re", mode="retrain", rounds=1, threads=2, recipe=recipe
+    )
     assert list(pd.read_csv(rounds)["mode"]) == ["retrain", "retrain"]
     new, _, _ = dagger.visit(
         MLP(params={"weights": net}), WORLD, data, run=1, samples=400, share=0.5,
         per_episode=60, max_iteration=199,
     )  # fmt: skip
     aggregate = replace(data, train=Samples.concat([data.train, new]))
-    fresh = dagger.retrain(aggregate, TrainConfig(**{**_spec()["recipe"], "seed": 4}))
+    fresh = dagger.retrain(aggregate, TrainConfig(**{**recipe, "seed": 4, "threads": 1}))
     for (a, b), (a0, b0) in zip(load_weights(w).layers, fresh.layers, strict=True):
         np.testing.assert_array_equal(a, a0)
         np.testing.assert_array_equal(b, b0)

@@ -568,11 +568,12 @@ def dagger(
     """RNS improved by DAgger on its own states (:mod:`swarmcore.dagger`): RNSD.
 
     ``spec``: ``rounds``, ``samples``, ``per_episode``, ``mode`` (finetune | retrain),
-    ``steps``, ``seed``, ``evaluation`` {seed, maps, runs_per_map, first_map}, ``recipe`` (stage 1's
-    TrainConfig fields and ``net_type``; the seed is RNS's, read from ``selection``) and
-    ``world``. The balancing share and the last sampled iteration are the data set's own.
-    Writes the last network to ``out``, one row per network (:data:`DAGGER_COLUMNS`) to
-    ``rounds`` and the run's record, its timings included, to ``summary``.
+    ``steps``, ``threads`` (torch's, for the stage's trainings), ``seed``, ``evaluation``
+    {seed, maps, runs_per_map, first_map}, ``recipe`` (stage 1's TrainConfig fields and
+    ``net_type``; the seed is RNS's, read from ``selection``) and ``world``. The balancing
+    share and the last sampled iteration are the data set's own. Writes the last network to
+    ``out``, one row per network (:data:`DAGGER_COLUMNS`) to ``rounds`` and the run's
+    record, its timings included, to ``summary``.
     """
     from .dagger import DaggerConfig, run_dagger
     from .data import load_dataset
@@ -581,7 +582,7 @@ def dagger(
 
     data = load_dataset(dataset)
     chosen = json.loads(Path(selection).read_text())["chosen_seed"]
-    recipe = train_config({**spec["recipe"], "seed": int(chosen)})
+    recipe = train_config({**spec["recipe"], "seed": int(chosen)}, threads=int(spec["threads"]))
     ev = spec["evaluation"]
     config = DaggerConfig(
         rounds=int(spec["rounds"]), samples=int(spec["samples"]),

@@ -436,7 +436,7 @@ properties:
       labelled states balanced as the data set's, and trains on the aggregate.
     type: object
     additionalProperties: false
-    required: [rounds, samples, per_episode, mode, steps, seed, evaluation]
+    required: [rounds, samples, per_episode, mode, steps, threads, seed, evaluation]
     properties:
       rounds: {type: integer, minimum: 1, maximum: 100, description: Rounds. Range 1 to 100.}
       samples:
@@ -463,6 +463,14 @@ properties:
         type: integer
         minimum: 0
         maximum: 10000000
+      threads:
+        description: >
+          torch threads of the stage's trainings (retraining or fine-tuning), fixed by the
+          config and part of the key, not taken from the cores: MKL's reproducibility assumes
+          a fixed count. Range 1 to 256.
+        type: integer
+        minimum: 1
+        maximum: 256
       seed:
         description: Seed of the fine-tunings' batches and dropout masks. Range 0 to 2**32 - 1.
         type: integer

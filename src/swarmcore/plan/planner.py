@@ -352,6 +352,8 @@ class Planner:
         ev = dg["evaluation"]
         spec = {
             **{k: dg[k] for k in ("rounds", "samples", "per_episode", "mode", "steps", "seed")},
+            # the stage's own torch threads, not stage 1's (it runs alone: docs/dagger.md §2)
+            "threads": int(dg["threads"]),
             # maps of the sweeps' seed that no sweep runs: RNS was chosen on the sweeps' own
             # 50-robot episodes, and would carry that choice's winner's curse there
             "evaluation": {
