@@ -173,7 +173,7 @@ rule dagger_run:
         store_log("dagger_run"),
     benchmark:
         store_benchmark("dagger_run")
-    threads: config["workers"]
+    threads: every_core()  # a chain of its own: visits, trainings and evaluations in turn
     resources:
         mem_mb=4000,
         runtime=60,
