@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
 
 from swarmcore.compare import comparable_config, compare_table, verify, write_reference
 
@@ -120,6 +122,32 @@ def test_schedule_keys_do_not_make_a_config_another(tmp_path):
     assert verify(*args[:2], [], comparable_config(config), *outs) == {
         "table4": "not comparable (another config)"
     }
+
+
+def test_a_stage_beyond_the_paper_changes_the_config_only_through_its_strategy(tmp_path):
+    config = {"seed": 0, "strategies": ["pfsms", "rns"], "dagger": {"rounds": 2}}
+    ref = _reference(tmp_path, config)
+    ROWS.to_csv(tmp_path / "ours.csv", index=False)
+    args = ([tmp_path / "ours.csv"], ["table4"], ref)
+    outs = (tmp_path / "v.csv", tmp_path / "v.md")
+    other_rounds = {**config, "dagger": {"rounds": 5}}
+    assert verify(*args, comparable_config(other_rounds), *outs) == {"table4": "identical"}
+    with_rnsd = {**config, "strategies": ["pfsms", "rns", "rnsd"]}
+    assert verify(*args, comparable_config(with_rnsd), *outs) == {
+        "table4": "not comparable (another config)"
+    }
+
+
+def test_the_committed_reference_is_the_default_configs():
+    """``verify`` compares a default build only if the reference was made with the default
+    config as it is now: a changed default needs a new reference build (docs/reproducibility.md)."""
+    from swarmcore.compare import REFERENCE
+    from swarmcore.plan.planner import plan
+
+    root = Path(__file__).resolve().parents[1]
+    config = yaml.safe_load((root / "config" / "config.yaml").read_text())
+    manifest = json.loads((root / REFERENCE / "manifest.json").read_text())
+    assert plan(config).verify.params["config"] == manifest["config"]
 
 
 def test_write_reference_copies_the_named_tables_and_records_the_config(tmp_path):

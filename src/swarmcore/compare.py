@@ -197,17 +197,20 @@ def verify(
 
 #: Config keys that choose a schedule, not a number (docs/reproducibility.md §1, §3).
 SCHEDULE_KEYS = (("workers",), ("train", "threads"), ("train", "group"))
+#: Config sections of stages beyond the paper whose results reach a table of the paper only
+#: as a strategy of their own in ``strategies`` (rnsd: ``dagger``), which that list then says.
+BEYOND_STAGES = (("dagger",),)
 
 
 def comparable_config(
     config: Mapping[str, Any], beyond_sweeps: tuple[str, ...] = ()
 ) -> dict[str, Any]:
     """``config`` without what cannot change a table of the paper: the keys that choose a
-    schedule (:data:`SCHEDULE_KEYS`) and the lists of the sweeps beyond the paper
-    (``sweeps.<name>`` for ``beyond_sweeps``). Two builds whose comparable configs are equal
-    must agree on every table of the paper."""
+    schedule (:data:`SCHEDULE_KEYS`), the stages beyond the paper (:data:`BEYOND_STAGES`) and
+    the lists of the sweeps beyond the paper (``sweeps.<name>`` for ``beyond_sweeps``). Two
+    builds whose comparable configs are equal must agree on every table of the paper."""
     c = json.loads(json.dumps(config, default=str))
-    paths = [*SCHEDULE_KEYS, *(("sweeps", name) for name in beyond_sweeps)]
+    paths = [*SCHEDULE_KEYS, *BEYOND_STAGES, *(("sweeps", name) for name in beyond_sweeps)]
     for path in paths:
         node = c
         for k in path[:-1]:
