@@ -133,7 +133,7 @@ def spec(optimiser="gfwa", generations=3):
         "optimiser": optimiser, "budget": 1 + generations * 5, "amplitude": 0.01, "sparks": 4,
         "sigma": 0.25, "seed": 7, "world": WORLD,
         "fitness": {"seed": 2, "maps": 1, "runs_per_map": 2},
-        "remeasure": {"seed": 0, "maps": 1, "runs_per_map": 2, "points": 2},
+        "remeasure": {"seed": 0, "maps": 2, "runs_per_map": 2, "points": 2},
     }  # fmt: skip
 
 
@@ -276,6 +276,10 @@ def test_evolution_history_has_the_fresh_remeasurements_and_never_reports_the_re
         fresh = h.dropna(subset=["fresh_mI"])
         assert list(fresh["generation"]) == [0, 3]
         assert rec["fresh_final_mI"] == fresh["fresh_mI"].iloc[-1]
+        # each re-measurement with its interval, clustered by map, around it
+        assert (fresh["fresh_ci_low"] <= fresh["fresh_mI"]).all()
+        assert (fresh["fresh_mI"] <= fresh["fresh_ci_high"]).all()
+        assert h.drop(fresh.index)[["fresh_ci_low", "fresh_ci_high"]].isna().all().all()
         # the saved network is the incumbent of the last generation
         final = load_weights(tmp_path / "w.pt")
         fit = learning._Fitness(final, World(**WORLD), 1, 2, 2, workers=1)

@@ -484,12 +484,14 @@ def evolve(
     (GFWA's guide share), ``seed``; ``world``; the fitness episodes ``fitness`` {seed, maps,
     runs_per_map}; the fresh re-measurements ``remeasure`` {seed, maps, runs_per_map, points}.
     ``history`` (CSV) has one row per generation: evaluations, the recorded best (on the
-    fitness episodes), the amplitude and, at the re-measured generations, the incumbent's mI
-    and dI on the fresh episodes. ``spec["protocol"]`` (absent: "fixed") is how candidates
+    fitness episodes), the amplitude and, at the re-measured generations, the incumbent's mI,
+    its 95% interval clustered by map (:func:`swarmcore.stats.mean_interval`) and dI on the
+    fresh episodes. ``spec["protocol"]`` (absent: "fixed") is how candidates
     are measured (docs/evolution.md §3).
     """
     from .engine import simulate
     from .nets import load_weights, save_weights
+    from .stats import mean_interval
     from .world import World
 
     base = load_weights(weights)
@@ -509,7 +511,7 @@ def evolve(
     rows = []
     for g in gens:
         row = {k: g[k] for k in ("generation", "evaluations", "best", "amplitude")}
-        row["fresh_mI"] = row["fresh_dI"] = np.nan
+        row.update(dict.fromkeys(("fresh_mI", "fresh_ci_low", "fresh_ci_high", "fresh_dI"), np.nan))
         if g["generation"] in at:
             r = simulate(
                 "mlp",
@@ -520,7 +522,10 @@ def evolve(
                 seed=int(fresh["seed"]),
                 workers=int(workers),
             )
-            row["fresh_mI"], row["fresh_dI"] = r.mI, r.dI
+            ci = mean_interval(r.iterations, r.maps)
+            row.update(
+                fresh_mI=r.mI, fresh_ci_low=ci.ci_low, fresh_ci_high=ci.ci_high, fresh_dI=r.dI
+            )
         rows.append(row)
     df = pd.DataFrame(rows)
     evolved = base.with_head(res.x)

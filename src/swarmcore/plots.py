@@ -425,7 +425,7 @@ def evolution_figure(
     table: str | os.PathLike,
 ) -> pd.DataFrame:
     """Fig. 5: the recorded best mI against evaluations, and the incumbent re-measured on fresh
-    maps, per optimiser (``spec['optimisers']``, in the order of ``histories``); the paper's
+    maps with its 95% interval (clustered by map), per optimiser (``spec['optimisers']``, in the order of ``histories``); the paper's
     start (159), recorded end (152) and actual RNSE (155) as faint lines. ``table`` gets the
     curves' data (one row per optimiser and generation)."""
     names = list(spec["optimisers"])
@@ -450,9 +450,12 @@ def evolution_figure(
             if dashes:
                 line.set_dashes(dashes)
             f = d.dropna(subset=["fresh_mI"])
-            ax.plot(
-                f["evaluations"], f["fresh_mI"], linestyle="none", marker=marker, color=color,
-                markerfacecolor="white", markersize=6, label=f"{label}: incumbent on fresh maps",
+            ax.errorbar(
+                f["evaluations"], f["fresh_mI"],
+                yerr=[f["fresh_mI"] - f["fresh_ci_low"], f["fresh_ci_high"] - f["fresh_mI"]],
+                linestyle="none", marker=marker, color=color, markerfacecolor="white",
+                markersize=6, capsize=3, elinewidth=1.0,
+                label=f"{label}: incumbent on fresh maps, 95% interval",
             )  # fmt: skip
         for key, ls, text in (("start", ":", "paper: RNS 159"),
                               ("recorded_end", "--", "paper: recorded best 152"),
