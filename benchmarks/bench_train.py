@@ -9,6 +9,9 @@ per call), the samples per second, and their ratio (the ensemble's weights are
 bitwise those of the one-by-one trainings, so this is the whole difference). Best of
 ``--repeats``.
 
+With ``--threads 1 2``: one network trained on each torch thread count, its time per step and
+whether its weights are bitwise the first count's (the dagger stage's ``dagger.threads``).
+
 With ``--breakdown``: how far our step is from what the machine can do for the same
 arithmetic, in one run on one thread (as a training job runs):
 
@@ -26,6 +29,7 @@ step's cost does not depend on the values; the validation pass depends on the sp
 
     .venv/bin/python benchmarks/bench_train.py [--k 1 2 4 8 10] [--steps 300] [--repeats 2]
     .venv/bin/python benchmarks/bench_train.py --breakdown [--data dataset.npz] [--steps 1500]
+    .venv/bin/python benchmarks/bench_train.py --threads 1 2 [--data dataset.npz] [--steps 1500]
 
 A measurement, not a test.
 """
@@ -34,8 +38,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -143,6 +149,32 @@ def ensembles(data: Dataset, args: argparse.Namespace) -> None:
         }), flush=True)  # fmt: skip
 
 
+def thread_counts(data: Dataset, args: argparse.Namespace) -> None:
+    """One network trained on each of ``--threads`` torch threads (the dagger stage's
+    ``dagger.threads``), alternately, best of ``--repeats``: a line of JSON per count, with
+    whether its weights are bitwise those of the first count's."""
+    cfg = TrainConfig(
+        net_type=args.net_type, max_steps=args.steps, eval_every=args.steps, sae_steps=0,
+        lr_decay=args.steps / 4, heading_error="wrapped", heading_frame="velocity",
+    )  # fmt: skip
+    best: dict[int, float] = {}
+    weights: dict[int, bytes] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for _ in range(args.repeats):
+            for n in args.threads:
+                out = Path(tmp) / f"w{n}.pt"
+                ms = train(data, replace(cfg, threads=n), out=out).ms_per_step
+                best[n] = min(best.get(n, math.inf), ms)
+                weights[n] = out.read_bytes()
+    first = args.threads[0]
+    for n in args.threads:
+        print(json.dumps({
+            "threads": n, "steps": args.steps, "ms_per_step": round(best[n], 3),
+            "speedup": round(best[first] / best[n], 3),
+            "weights_as_on_first": weights[n] == weights[first],
+        }), flush=True)  # fmt: skip
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, help="a data set npz (default: random of its sizes)")
@@ -151,9 +183,14 @@ def main() -> None:
     ap.add_argument("--k", type=int, nargs="+", default=[1, 2, 4, 8, 10])
     ap.add_argument("--steps", type=int, help="steps per training (default 300; 1500 broken down)")
     ap.add_argument("--repeats", type=int, help="best of (default 2; 3 broken down)")
+    ap.add_argument("--threads", type=int, nargs="+", help="one network on each thread count")
     args = ap.parse_args()
     torch.set_num_threads(1)
     data = load_dataset(args.data) if args.data else synthetic()
+    if args.threads:
+        args.steps, args.repeats = args.steps or 1500, args.repeats or 2
+        thread_counts(data, args)
+        return
     if not args.breakdown:
         args.steps, args.repeats = args.steps or 300, args.repeats or 2
         # the K sweep measures steps: a small validation split keeps its one pass negligible
