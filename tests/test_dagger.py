@@ -161,9 +161,9 @@ def _spec(**over):
     return spec
 
 
-def _run(tmp_path, data, net, name, workers=1, **over):
+def _run(tmp_path, data, net, name, workers=1, checkpoint=False, **over):
     folder = tmp_path / name
-    folder.mkdir()
+    folder.mkdir(exist_ok=True)
     ds = tmp_path / "dataset.npz"
     if not ds.exists():
         save_dataset(data, ds)
@@ -172,7 +172,7 @@ def _run(tmp_path, data, net, name, workers=1, **over):
     outs = [folder / "weights.pt", folder / "rounds.csv", folder / "summary.json"]
     rec = learning.dagger(
         _spec(**over), ds, tmp_path / "rns.pt", tmp_path / "selection.json", *outs,
-        workers=workers,
+        workers=workers, checkpoint=folder if checkpoint else None,
     )  # fmt: skip
     return rec, outs
 
@@ -221,6 +221,59 @@ def test_retraining_is_stage_1s_recipe_afresh_on_the_aggregate_whatever_its_thre
     for (a, b), (a0, b0) in zip(load_weights(w).layers, fresh.layers, strict=True):
         np.testing.assert_array_equal(a, a0)
         np.testing.assert_array_equal(b, b0)
+
+
+class Killed(Exception):
+    pass
+
+
+def test_a_killed_dagger_run_resumes_to_the_bytes_of_an_uninterrupted_one(
+    tmp_path, data, net, monkeypatch
+):
+    from swarmcore import training
+
+    over = {"mode": "retrain", "recipe": {**_spec()["recipe"], "eval_every": 50}}
+    _, (w, rounds, _) = _run(tmp_path, data, net, "whole", **over)
+    folder = tmp_path / "killed"
+    real_visit, visits = dagger.visit, []
+
+    def dies_in_round_2(*args, **kw):
+        visits.append(1)
+        if len(visits) == 2:
+            raise Killed
+        return real_visit(*args, **kw)
+
+    monkeypatch.setattr(dagger, "visit", dies_in_round_2)
+    with pytest.raises(Killed):
+        _run(tmp_path, data, net, "killed", checkpoint=True, **over)
+    assert json.loads((folder / "checkpoint.json").read_text())["rounds_done"] == 1
+    monkeypatch.undo()
+    real_save = training._save_checkpoint
+
+    def dies_after_saving(path, ck):
+        real_save(path, ck)
+        raise Killed
+
+    # resumed after round 1, then killed at round 2's first trainer checkpoint (step 50)
+    monkeypatch.setattr(training, "_save_checkpoint", dies_after_saving)
+    with pytest.raises(Killed):
+        _run(tmp_path, data, net, "killed", checkpoint=True, **over)
+    assert (folder / "checkpoint.training2.pt").is_file()
+    monkeypatch.undo()
+    _, (w2, rounds2, _) = _run(tmp_path, data, net, "killed", checkpoint=True, **over)
+    assert w2.read_bytes() == w.read_bytes()
+    assert rounds2.read_bytes() == rounds.read_bytes()
+    assert not list(folder.glob("checkpoint.*"))  # emptied once the outputs are written
+
+
+def test_a_dagger_checkpoint_of_another_run_is_refused(tmp_path, data, net):
+    ck = dagger.RunCheckpoint(tmp_path, {"config": {"rounds": 2}})
+    ck.save([{"network": 0}], data.test, net, data)
+    with pytest.raises(ParameterError, match="of another DAgger run; delete it"):
+        dagger.RunCheckpoint(tmp_path, {"config": {"rounds": 3}}).load(data)
+    rows, added, current = ck.load(data)
+    assert rows == [{"network": 0}] and len(added[0]) == len(data.test)
+    np.testing.assert_array_equal(current.layers[0][0], net.layers[0][0])
 
 
 def test_bad_dagger_settings_name_the_field():

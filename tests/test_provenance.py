@@ -98,3 +98,9 @@ def test_a_job_says_when_it_resumes_and_from_where(tmp_path):
     (folder / "checkpoint.json").unlink()
     (folder / "checkpoint.pt").write_bytes(b"x" * 10)
     assert "checkpoint.pt (10 bytes" in resume_note(outputs)
+    (folder / "checkpoint.pt").unlink()
+    # a DAgger run killed in its first retraining, then after its first round
+    (folder / "checkpoint.training1.pt").write_bytes(b"x" * 12)
+    assert "checkpoint.training1.pt (12 bytes" in resume_note(outputs)
+    (folder / "checkpoint.json").write_text(json.dumps({"rounds_done": 1, "rows": []}))
+    assert "1 DAgger rounds done" in resume_note(outputs)

@@ -38,8 +38,10 @@ the run keeps its last network whatever they say.
 from __future__ import annotations
 
 import contextlib
+import json
 import logging
 import math
+import os
 import tempfile
 import time
 from concurrent.futures import ProcessPoolExecutor
@@ -55,6 +57,7 @@ from .data import Dataset, Samples, is_search_sample
 from .dataset import _in_order, _Kind, record
 from .engine import Episodes, run_batch, warm_up
 from .errors import ParameterError
+from .io import atomic_write
 from .nets import Weights
 from .stats import mean_interval, travel_time_bound
 from .strategies.base import Step, Strategy
@@ -278,14 +281,15 @@ def fine_tune(
     return out
 
 
-def retrain(data: Dataset, recipe: Any) -> Weights:
-    """Stage 1's training (``recipe``, its seed) afresh on ``data``: the kept network."""
+def retrain(data: Dataset, recipe: Any, checkpoint: str | os.PathLike | None = None) -> Weights:
+    """Stage 1's training (``recipe``, its seed) afresh on ``data``: the kept network.
+    ``checkpoint``: the trainer's (:func:`swarmcore.training.train`), resumed if it exists."""
     from .nets import load_weights
     from .training import train
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "weights.pt"
-        train(data, recipe, out=out)
+        train(data, recipe, out=out, checkpoint=checkpoint)
         return load_weights(out)
 
 
@@ -361,6 +365,78 @@ def evaluate(
 # --- the run -------------------------------------------------------------------------------
 
 
+class RunCheckpoint:
+    """A DAgger run's rounds so far, beside its outputs, so that a killed run resumes to the
+    bytes of an uninterrupted one: after every round, its row, its labelled samples and its
+    network (``checkpoint.round<r>.npz``, ``.pt``), then the state (``checkpoint.json``,
+    written last, atomically: a kill while saving leaves the round before); a retraining's own
+    trainer checkpoint (``checkpoint.training<r>.pt``) resumes it mid-way. ``identity``: what
+    the run is (its config, stage 1's recipe, the data set's sizes, RNS's digest); a state of
+    another run is refused."""
+
+    STATE = "checkpoint.json"
+
+    def __init__(self, folder: str | os.PathLike, identity: dict[str, Any]) -> None:
+        self.folder = Path(folder)
+        self.identity = json.loads(json.dumps(identity, default=_plain))
+
+    def _file(self, what: str, r: int, suffix: str) -> Path:
+        return self.folder / f"checkpoint.{what}{r}{suffix}"
+
+    def training(self, r: int) -> Path:
+        """The trainer's checkpoint of round ``r``."""
+        return self._file("training", r, ".pt")
+
+    def load(self, data: Dataset) -> tuple[list[dict[str, Any]], list[Samples], Weights] | None:
+        """(rows, each round's samples, the current network) of the rounds done; None if
+        there is no state."""
+        from .data import load_dataset
+        from .nets import load_weights
+
+        path = self.folder / self.STATE
+        if not path.is_file():
+            return None
+        try:
+            state = json.loads(path.read_text())
+        except ValueError as exc:
+            raise ParameterError(
+                f"checkpoint {path}: not a DAgger state ({exc}); delete it"
+            ) from None
+        if state.get("identity") != self.identity:
+            raise ParameterError(f"checkpoint {path}: of another DAgger run; delete it to restart")
+        done = int(state["rounds_done"])
+        added = [load_dataset(self._file("round", r, ".npz")).train for r in range(1, done + 1)]
+        return state["rows"], added, load_weights(self._file("round", done, ".pt"))
+
+    def save(self, rows: list[dict[str, Any]], new: Samples, net: Weights, data: Dataset) -> None:
+        """Round ``len(rows)`` is done: ``new`` its samples, ``net`` its network."""
+        from .data import save_dataset
+        from .nets import save_weights
+
+        r = len(rows)
+        empty = Samples.empty()
+        save_dataset(
+            Dataset(new, empty, empty, data.mean, data.std, {}), self._file("round", r, ".npz"),
+            compress=False,
+        )  # fmt: skip
+        save_weights(self._file("round", r, ".pt"), net)
+        state = {"identity": self.identity, "rounds_done": r, "rows": rows}
+        atomic_write(
+            self.folder / self.STATE, lambda p: p.write_text(json.dumps(state, default=_plain))
+        )
+        self.training(r).unlink(missing_ok=True)
+
+    def remove(self) -> None:
+        """Every file of the checkpoint (the run's outputs are written)."""
+        for f in self.folder.glob("checkpoint.*"):
+            f.unlink()
+
+
+def _plain(v: Any) -> Any:
+    """numpy scalars as Python numbers, for JSON."""
+    return v.item() if isinstance(v, np.generic) else str(v)
+
+
 @dataclass(frozen=True)
 class DaggerConfig:
     """What a DAgger run does (the config's ``dagger`` section; docs/dagger.md)."""
@@ -404,10 +480,12 @@ def run_dagger(
     config: DaggerConfig,
     workers: int = 1,
     log: Any = None,
+    checkpoint: RunCheckpoint | None = None,
 ) -> tuple[Weights, list[dict[str, Any]], Dataset]:
     """The rounds of DAgger from ``rns`` (module docstring). ``recipe``: stage 1's
     TrainConfig of RNS (its seed RNS's). Returns the last network, one row per network
-    (0 = RNS) and the aggregate data set of the last round."""
+    (0 = RNS) and the aggregate data set of the last round. With ``checkpoint``, every round
+    is saved there and a saved run goes on from its last round."""
     log = log or _log
     ev_seed, ev_maps, ev_runs, ev_first = config.evaluation
     episodes = Episodes.grid(ev_seed, ev_maps, ev_runs, ev_first)
@@ -419,8 +497,12 @@ def run_dagger(
     added: list[Samples] = []
     rows: list[dict[str, Any]] = []
     current = rns
-    aggregate = data
-    for r in range(config.rounds + 1):
+    saved = checkpoint.load(data) if checkpoint is not None else None
+    if saved is not None:
+        rows, added, current = saved
+        log.info("resumed from %s: %d rounds done", checkpoint.folder, len(rows))
+    aggregate = replace(data, train=Samples.concat([data.train, *added])) if added else data
+    for r in range(len(rows), config.rounds + 1):
         t0 = time.perf_counter()
         learner = MLP(params={"weights": current})
         ev = evaluate(learner, world, episodes, ev_seed, workers)
@@ -453,9 +535,12 @@ def run_dagger(
                 start=recipe.max_steps + r * config.steps, seed=config.seed, round_=r,
             )  # fmt: skip
         else:
-            current = retrain(aggregate, recipe)
+            ck = checkpoint.training(r + 1) if checkpoint is not None else None
+            current = retrain(aggregate, recipe, checkpoint=ck)
         row["seconds"] = round(time.perf_counter() - t0, 3)
         rows.append(row)
+        if checkpoint is not None:
+            checkpoint.save(rows, new, current, data)
         log.info(
             "network %d: mI %.2f, disagreement %.3f rad / %.3f on its evaluation, %.3f / %.3f "
             "on its %d visited episodes; round %d trained on %d rows", r, ev["mI"],
@@ -465,6 +550,6 @@ def run_dagger(
 
 
 __all__ = [
-    "DaggerConfig", "Disagreement", "evaluate", "expert_labels", "fine_tune",
+    "DaggerConfig", "Disagreement", "RunCheckpoint", "evaluate", "expert_labels", "fine_tune",
     "heading_difference", "retrain", "run_dagger", "training_maps", "visit",
 ]  # fmt: skip

@@ -31,7 +31,7 @@ import logging
 import os
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import fields
+from dataclasses import asdict, fields
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -569,6 +569,7 @@ def dagger(
     rounds: str | os.PathLike,
     summary: str | os.PathLike,
     workers: int = 1,
+    checkpoint: str | os.PathLike | None = None,
 ) -> dict[str, Any]:
     """RNS improved by DAgger on its own states (:mod:`swarmcore.dagger`): RNSD.
 
@@ -578,9 +579,10 @@ def dagger(
     ``net_type``; the seed is RNS's, read from ``selection``) and ``world``. The balancing
     share and the last sampled iteration are the data set's own. Writes the last network to
     ``out``, one row per network (:data:`DAGGER_COLUMNS`) to ``rounds`` and the run's
-    record, its timings included, to ``summary``.
+    record, its timings included, to ``summary``. ``checkpoint``: a folder for the run's
+    rounds (:class:`swarmcore.dagger.RunCheckpoint`), resumed from and emptied at the end.
     """
-    from .dagger import DaggerConfig, run_dagger
+    from .dagger import DaggerConfig, RunCheckpoint, run_dagger
     from .data import load_dataset
     from .nets import load_weights, save_weights
     from .world import World
@@ -597,9 +599,18 @@ def dagger(
         evaluation=(int(ev["seed"]), int(ev["maps"]), int(ev["runs_per_map"]),
                     int(ev["first_map"])),
     )  # fmt: skip
+    ck = None
+    if checkpoint is not None:
+        identity = {
+            "config": asdict(config), "recipe": recipe.identity(),
+            "data": [len(data.train), len(data.validation), len(data.test)],
+            "rns": hashlib.sha256(Path(weights).read_bytes()).hexdigest(),
+        }  # fmt: skip
+        ck = RunCheckpoint(checkpoint, identity)
     net, rows, aggregate = run_dagger(
-        load_weights(weights), data, recipe, World(**spec["world"]), config, int(workers)
-    )
+        load_weights(weights), data, recipe, World(**spec["world"]), config, int(workers),
+        checkpoint=ck,
+    )  # fmt: skip
     save_weights(out, net)
     df = pd.DataFrame(rows)
     atomic_write(rounds, lambda p: df[list(DAGGER_COLUMNS)].to_csv(p, index=False))
@@ -614,4 +625,6 @@ def dagger(
         "seconds": [float(s) for s in df["seconds"]],
     }
     write_json(summary, record)
+    if ck is not None:
+        ck.remove()
     return record

@@ -425,9 +425,10 @@ def evolution_figure(
     table: str | os.PathLike,
 ) -> pd.DataFrame:
     """Fig. 5: the recorded best mI against evaluations, and the incumbent re-measured on fresh
-    maps with its 95% interval (clustered by map), per optimiser (``spec['optimisers']``, in the order of ``histories``); the paper's
-    start (159), recorded end (152) and actual RNSE (155) as faint lines. ``table`` gets the
-    curves' data (one row per optimiser and generation)."""
+    maps with its 95% interval (clustered by map), per optimiser (``spec['optimisers']``, in
+    the order of ``histories``); the paper's start (159), recorded end (152) and actual RNSE
+    (155) as faint lines. ``table`` gets the curves' data (one row per optimiser and
+    generation)."""
     names = list(spec["optimisers"])
     if len(names) != len(histories):
         raise ValueError(f"{len(names)} optimisers but {len(histories)} histories")

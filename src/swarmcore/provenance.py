@@ -143,18 +143,18 @@ def now() -> datetime:
     return datetime.now(UTC)
 
 
-#: The files a killed training or evolution leaves in its artefact's folder to resume from.
+#: The files a killed training or evolution leaves in its artefact's folder to resume from;
+#: a DAgger run leaves ``checkpoint.json`` and its rounds' ``checkpoint.<part>`` files.
 CHECKPOINTS = ("checkpoint.pt", "checkpoint.json")
 
 
 def resume_note(outputs: Iterable[str | os.PathLike]) -> str | None:
     """A line for the job's log when its folder holds a checkpoint of an earlier, interrupted
     run of the same artefact: which file, how large, when it was written, and for an
-    evolution how far it had got. None when the job starts afresh."""
+    evolution or a DAgger run how far it had got. None when the job starts afresh."""
     folders = sorted({Path(o).parent for o in outputs})
     for folder in folders:
-        for name in CHECKPOINTS:
-            ck = folder / name
+        for ck in [*(folder / n for n in CHECKPOINTS), *sorted(folder.glob("checkpoint.*"))]:
             if not ck.is_file():
                 continue
             st = ck.stat()
@@ -169,5 +169,7 @@ def resume_note(outputs: Iterable[str | os.PathLike]) -> str | None:
                     extra = f", at generation {doc['generation']}"
                 elif isinstance(doc, dict) and isinstance(doc.get("history"), list):
                     extra = f", {len(doc['history'])} generations recorded"
+                elif isinstance(doc, dict) and "rounds_done" in doc:  # a DAgger run's
+                    extra = f", {doc['rounds_done']} DAgger rounds done"
             return f"resuming from {ck} ({st.st_size} bytes, written {when}{extra})"
     return None

@@ -1,6 +1,7 @@
 """Adapter: RNS -> RNSD by DAgger on its own states (swarmcore.learning.dagger)."""
 
 import logging
+from pathlib import Path
 
 from _stage import stage
 
@@ -16,5 +17,7 @@ with stage(snakemake) as params:
         snakemake.output.rounds,
         snakemake.output.summary,
         workers=snakemake.threads,
+        # beside the outputs, not among them: Snakemake keeps them when a job is killed
+        checkpoint=Path(snakemake.output.weights).parent,
     )
     logging.info("summary %s", rec)
