@@ -159,7 +159,8 @@ class _VisitTasks:
     per_episode: int
     max_iteration: int
 
-    def run_task(self, task: int) -> tuple[Samples, np.ndarray, Disagreement]:
+    def run(self, task: int) -> tuple[Samples, np.ndarray, Disagreement]:
+        """The interface of :func:`swarmcore.dataset._in_order`."""
         chunk = self.maps[task * self.maps_per_task : (task + 1) * self.maps_per_task]
         if len(chunk) == 0:
             raise ParameterError(
@@ -174,10 +175,6 @@ class _VisitTasks:
         seen = Disagreement.of(s.heading, s.state, heading, state)
         labelled = replace(s, heading=heading.astype(np.float32), state=state)
         return labelled, prio, seen
-
-    # the interface of swarmcore.dataset._in_order
-    def run(self, task: int) -> tuple[Samples, np.ndarray, Disagreement]:
-        return self.run_task(task)
 
 
 def visit(
