@@ -138,6 +138,21 @@ def test_a_stage_beyond_the_paper_changes_the_config_only_through_its_strategy(t
     }
 
 
+def test_the_verdict_names_a_table_remade_after_the_reference_build(tmp_path):
+    config = {"seed": 0}
+    ref = _reference(tmp_path, config)
+    manifest = json.loads(ref[1].read_text())
+    ref[1].write_text(json.dumps({**manifest, "remade": {"table4": "def5678 (rerun)"}}))
+    ROWS.to_csv(tmp_path / "ours.csv", index=False)
+    verify([tmp_path / "ours.csv"], ["table4"], ref, comparable_config(config),
+           tmp_path / "v.csv", tmp_path / "v.md")  # fmt: skip
+    first = (tmp_path / "v.md").read_text().splitlines()[0]
+    assert first == (
+        "Reference: the build of abc1234 on AMD EPYC, family 26, AVX-512; "
+        "table4 remade at def5678 (rerun)."
+    )
+
+
 def test_the_committed_reference_is_the_default_configs():
     """``verify`` compares a default build only if the reference was made with the default
     config as it is now: a changed default needs a new reference build (docs/reproducibility.md)."""

@@ -177,8 +177,11 @@ def verify(
     columns = ["table", "row", "column", "ours", "reference", "difference", "se", "p", "note"]
     frame = pd.DataFrame(cells, columns=columns)
     atomic_write(out_csv, lambda p: frame.to_csv(p, index=False))
+    remade = "".join(
+        f"; {name} remade at {how}" for name, how in manifest.get("remade", {}).items()
+    )
     lines = [
-        f"Reference: the build of {manifest['commit']} on {manifest['host']}.",
+        f"Reference: the build of {manifest['commit']} on {manifest['host']}{remade}.",
         "",
     ]
     if not same_config:

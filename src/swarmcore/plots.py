@@ -439,8 +439,10 @@ def evolution_figure(
         frames.append(d)
     df = pd.concat(frames, ignore_index=True)
     styles = {"gfwa": (PALETTE[0], "o", ()), "sep-cma": (PALETTE[3], "s", (4, 2))}
-    with _figure(png, pdf, (6.0, 4.0)) as (_, ax):
-        for name in names:
+    # the optimisers' fresh markers side by side at a generation (they share its evaluations)
+    dodge = 0.012 * float(df["evaluations"].max())
+    with _figure(png, pdf, (6.6, 5.0)) as (_, ax):
+        for i, name in enumerate(names):
             d = df[df["optimiser"] == name]
             color, marker, dashes = styles.get(name, (PALETTE[2], "D", (2, 2)))
             label = OPTIMISER_LABELS.get(name, name)
@@ -452,7 +454,7 @@ def evolution_figure(
                 line.set_dashes(dashes)
             f = d.dropna(subset=["fresh_mI"])
             ax.errorbar(
-                f["evaluations"], f["fresh_mI"],
+                f["evaluations"] + (i - (len(names) - 1) / 2) * dodge, f["fresh_mI"],
                 yerr=[f["fresh_mI"] - f["fresh_ci_low"], f["fresh_ci_high"] - f["fresh_mI"]],
                 linestyle="none", marker=marker, color=color, markerfacecolor="white",
                 markersize=6, capsize=3, elinewidth=1.0,
@@ -465,7 +467,7 @@ def evolution_figure(
         ax.set_xlabel("evaluations")
         ax.set_ylabel(MI_LABEL)
         ax.set_title(spec.get("title", "Fig. 5"))
-        ax.legend(loc="best")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=2, fontsize=7.5)
     atomic_write(table, lambda p: df.to_csv(p, index=False))
     return df
 
