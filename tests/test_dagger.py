@@ -270,8 +270,8 @@ def test_a_dagger_checkpoint_of_another_run_is_refused(tmp_path, data, net):
     ck = dagger.RunCheckpoint(tmp_path, {"config": {"rounds": 2}})
     ck.save([{"network": 0}], data.test, net, data)
     with pytest.raises(ParameterError, match="of another DAgger run; delete it"):
-        dagger.RunCheckpoint(tmp_path, {"config": {"rounds": 3}}).load(data)
-    rows, added, current = ck.load(data)
+        dagger.RunCheckpoint(tmp_path, {"config": {"rounds": 3}}).load()
+    rows, added, current = ck.load()
     assert rows == [{"network": 0}] and len(added[0]) == len(data.test)
     np.testing.assert_array_equal(current.layers[0][0], net.layers[0][0])
 

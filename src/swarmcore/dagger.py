@@ -384,7 +384,7 @@ class RunCheckpoint:
         """The trainer's checkpoint of round ``r``."""
         return self._file("training", r, ".pt")
 
-    def load(self, data: Dataset) -> tuple[list[dict[str, Any]], list[Samples], Weights] | None:
+    def load(self) -> tuple[list[dict[str, Any]], list[Samples], Weights] | None:
         """(rows, each round's samples, the current network) of the rounds done; None if
         there is no state."""
         from .data import load_dataset
@@ -494,7 +494,7 @@ def run_dagger(
     added: list[Samples] = []
     rows: list[dict[str, Any]] = []
     current = rns
-    saved = checkpoint.load(data) if checkpoint is not None else None
+    saved = checkpoint.load() if checkpoint is not None else None
     if saved is not None:
         rows, added, current = saved
         log.info("resumed from %s: %d rounds done", checkpoint.folder, len(rows))
