@@ -31,7 +31,7 @@ import logging
 import os
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, fields
+from dataclasses import fields
 from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
@@ -582,6 +582,8 @@ def dagger(
     record, its timings included, to ``summary``. ``checkpoint``: a folder for the run's
     rounds (:class:`swarmcore.dagger.RunCheckpoint`), resumed from and emptied at the end.
     """
+    from dataclasses import asdict
+
     from .dagger import DaggerConfig, RunCheckpoint, run_dagger
     from .data import load_dataset
     from .nets import load_weights, save_weights
