@@ -129,8 +129,8 @@ evolve:
 dagger:
   # Two rounds of retraining: measured on 1000 fresh episodes, RNSD 155.9 against RNS's 162.8
   # (PFSMS 148.6), where one round gave 164.7 and four rounds of fine-tuning (3000 steps each)
-  # 163.7; the stage (two retrainings of 57 k steps) took 21-25 minutes on an AMD EPYC host
-  # whose speed varied 1.8x within a day (docs/dagger.md §2-3).
+  # 163.7; the stage (two retrainings of 57 k steps) took 18 minutes on an AMD EPYC host, 25
+  # in an hour when the host ran at half speed (docs/dagger.md §2-3).
   rounds: 2
   # Labelled states added a round (balanced as the data set's: dataset.share search samples).
   samples: 150000
