@@ -127,6 +127,24 @@ def _config() -> dict:
     return yaml.safe_load((REPO / "config/config.yaml").read_text())
 
 
+def test_every_schema_entry_has_a_value():
+    """An unquoted comma in a one-line mapping ({..., description: a, b}) ends the
+    description there and makes the rest a key without a value: the schema then says less
+    than it was written to, silently."""
+    empty = []
+
+    def walk(node, path):
+        items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(
+            node, list) else ()  # fmt: skip
+        for k, v in items:
+            if v is None:
+                empty.append(".".join(map(str, [*path, k])))
+            walk(v, [*path, k])
+
+    walk(yaml.safe_load(SCHEMA.read_text()), [])
+    assert empty == []
+
+
 def test_the_default_config_passes():
     check_config(_config(), SCHEMA)
 

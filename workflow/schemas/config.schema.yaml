@@ -423,7 +423,7 @@ properties:
         additionalProperties: false
         required: [maps, runs_per_map, points]
         properties:
-          maps: {type: integer, minimum: 2, maximum: 10000, description: Maps (at least 2, the interval is clustered by map).}
+          maps: {type: integer, minimum: 2, maximum: 10000, description: "Maps (at least 2: the interval is clustered by map)."}
           runs_per_map: {type: integer, minimum: 1, maximum: 10000, description: Runs per map.}
           points: {type: integer, minimum: 2, maximum: 1000, description: Generations re-measured.}
 
@@ -485,5 +485,5 @@ properties:
         additionalProperties: false
         required: [maps, runs_per_map]
         properties:
-          maps: {type: integer, minimum: 2, maximum: 10000, description: Maps (at least 2, the interval is clustered by map).}
+          maps: {type: integer, minimum: 2, maximum: 10000, description: "Maps (at least 2: the interval is clustered by map)."}
           runs_per_map: {type: integer, minimum: 1, maximum: 10000, description: Runs per map.}
