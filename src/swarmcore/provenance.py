@@ -143,18 +143,18 @@ def now() -> datetime:
     return datetime.now(UTC)
 
 
-#: The files a killed training or evolution leaves in its artefact's folder to resume from;
-#: a DAgger run leaves ``checkpoint.json`` and its rounds' ``checkpoint.<part>`` files.
-CHECKPOINTS = ("checkpoint.pt", "checkpoint.json")
-
-
 def resume_note(outputs: Iterable[str | os.PathLike]) -> str | None:
     """A line for the job's log when its folder holds a checkpoint of an earlier, interrupted
     run of the same artefact: which file, how large, when it was written, and for an
-    evolution or a DAgger run how far it had got. None when the job starts afresh."""
+    evolution or a DAgger run how far it had got. None when the job starts afresh.
+
+    A killed job leaves ``checkpoint.*`` files: a training ``checkpoint.pt``, an evolution
+    ``checkpoint.json``, a DAgger run its state ``checkpoint.json`` (named first, in sorted
+    order) and its rounds' ``checkpoint.<part>`` files; atomic writes' temporary files start
+    with a dot and are not among them."""
     folders = sorted({Path(o).parent for o in outputs})
     for folder in folders:
-        for ck in [*(folder / n for n in CHECKPOINTS), *sorted(folder.glob("checkpoint.*"))]:
+        for ck in sorted(folder.glob("checkpoint.*")):
             if not ck.is_file():
                 continue
             st = ck.stat()

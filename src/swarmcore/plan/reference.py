@@ -22,7 +22,7 @@ def main(argv: list[str] | None = None) -> None:
     args = ap.parse_args(argv)
     config: dict[str, Any] = yaml.safe_load(Path("config/config.yaml").read_text())
     for f in args.configfile:
-        _merge(config, yaml.safe_load(Path(f).read_text()))
+        merge_overlay(config, yaml.safe_load(Path(f).read_text()))
     names = plan(config).verify.params["names"]
     commit = subprocess.run(
         ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
@@ -30,11 +30,11 @@ def main(argv: list[str] | None = None) -> None:
     print(write_reference("results", comparable_config(config, BEYOND_SWEEPS), names, commit))
 
 
-def _merge(into: dict[str, Any], over: Mapping[str, Any]) -> None:
-    """Snakemake's merge of --configfile overlays: nested mappings key by key."""
+def merge_overlay(into: dict[str, Any], over: Mapping[str, Any]) -> None:
+    """Snakemake's merge of a --configfile overlay into ``into``: nested mappings key by key."""
     for k, v in over.items():
         if isinstance(v, Mapping) and isinstance(into.get(k), dict):
-            _merge(into[k], v)
+            merge_overlay(into[k], v)
         else:
             into[k] = v
 

@@ -21,22 +21,17 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-# Runs in a checkout (its own src/ first on the path): that checkout's default config with
-# the overlays given, planned by that checkout's planner; every artefact's rule and key.
+import yaml
+
+from .reference import merge_overlay
+
+# Runs in a checkout, its own src/ first on the path: the config on stdin (YAML, as the
+# overlays were merged), planned by that checkout's planner; every artefact's rule and key.
 _PLAN_KEYS = """
 import json, sys, yaml
 from swarmcore.plan.planner import plan
-def merge(into, over):
-    for k, v in over.items():
-        if isinstance(v, dict) and isinstance(into.get(k), dict):
-            merge(into[k], v)
-        else:
-            into[k] = v
-config = yaml.safe_load(open("config/config.yaml"))
-for f in sys.argv[1:]:
-    merge(config, yaml.safe_load(open(f)))
 keys = {}
-for a in plan(config).store:
+for a in plan(yaml.safe_load(sys.stdin)).store:
     keys.setdefault(a.rule, []).append(a.key)
 print(json.dumps(keys))
 """
@@ -45,11 +40,15 @@ print(json.dumps(keys))
 def planned_keys(
     checkout: str | os.PathLike, configfiles: Sequence[str] = ()
 ) -> dict[str, list[str]]:
-    """Every planned artefact's key, by rule, of the checkout at ``checkout`` (its own code and
-    config files)."""
-    env = {**os.environ, "PYTHONPATH": str(Path(checkout) / "src")}
+    """Every planned artefact's key, by rule, of the checkout at ``checkout``: its own code,
+    its own ``config/config.yaml`` with its own copies of the overlays ``configfiles``."""
+    root = Path(checkout)
+    config = yaml.safe_load((root / "config/config.yaml").read_text())
+    for f in configfiles:
+        merge_overlay(config, yaml.safe_load((root / f).read_text()))
+    env = {**os.environ, "PYTHONPATH": str(root / "src")}
     out = subprocess.run(
-        [sys.executable, "-c", _PLAN_KEYS, *configfiles], cwd=checkout, env=env,
+        [sys.executable, "-c", _PLAN_KEYS], cwd=root, env=env, input=yaml.safe_dump(config),
         capture_output=True, text=True, check=False,
     )  # fmt: skip
     if out.returncode != 0:
