@@ -129,11 +129,11 @@ def test_the_report_html_is_byte_identical_across_rebuilds(tmp_path):
 
 def load_config(*names: str) -> dict:
     """config.yaml updated by the given configs, nested keys merged as Snakemake does."""
-    from swarmcore.plan.reference import _merge
+    from swarmcore.plan.reference import merge_overlay
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
     for n in names:
-        _merge(cfg, yaml.safe_load((REPO / "config" / n).read_text()) or {})
+        merge_overlay(cfg, yaml.safe_load((REPO / "config" / n).read_text()) or {})
     return cfg
 
 

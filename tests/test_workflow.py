@@ -45,10 +45,10 @@ def smoke_plan() -> Plan:
 
 def plan_of(over: dict | None = None) -> Plan:
     """The plan of config.yaml updated by ``over`` (nested keys merged, as Snakemake does)."""
-    from swarmcore.plan.reference import _merge
+    from swarmcore.plan.reference import merge_overlay
 
     cfg = yaml.safe_load((REPO / "config/config.yaml").read_text())
-    _merge(cfg, dict(over or {}))
+    merge_overlay(cfg, dict(over or {}))
     return plan(cfg, repo=REPO)
 
 

@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from ..recipe import TrainConfig
-from .reference import _merge
+from .reference import merge_overlay
 from .scale import _at
 
 SCHEMA = Path("workflow/schemas/config.schema.yaml")
@@ -111,7 +111,7 @@ def render(root: Path = Path(".")) -> str:
     merged = {}
     for scale, over in overlays.items():
         merged[scale] = json.loads(json.dumps(default))
-        _merge(merged[scale], over)
+        merge_overlay(merged[scale], over)
     rows = []
     for key, node in _keys(schema):
         if isinstance(_value(default, key), Mapping):
