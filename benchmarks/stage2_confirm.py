@@ -26,14 +26,12 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from concurrent.futures import ProcessPoolExecutor
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 from scipy.stats import ranksums, wilcoxon
 
-from swarmcore.engine import Episodes, run_batch, simulate, warm_up
+from swarmcore.engine import Episodes, run_episodes, simulate
 from swarmcore.gfwa import GFWA
 from swarmcore.nets import load_weights
 from swarmcore.strategies import make
@@ -45,21 +43,6 @@ FITNESS_SEED, SPARK_MAPS, SPARK_RUNS = 2, 10, 5
 CONFIRM_FIRST_MAP = 100_000
 WORLD = {"robots": 50, "targets": 10, "collect": 10, "obstacles": 0, "max_iters": 3000,
          "grid_spacing": 5.0}  # fmt: skip
-
-
-def _iterations(task: tuple) -> np.ndarray:
-    base, head, world, episodes = task
-    strategy = make("mlp", weights=base.with_head(np.asarray(head)))
-    warm_up(strategy, world)
-    return run_batch(strategy, world, episodes, FITNESS_SEED)[0].astype(np.float64)
-
-
-def _measure(base, X: np.ndarray, world: World, episodes: Episodes, workers: int) -> list:
-    tasks = [(base, x, world, episodes) for x in X]
-    if workers == 1 or len(tasks) == 1:
-        return [_iterations(t) for t in tasks]
-    with ProcessPoolExecutor(min(workers, len(tasks)), mp_context=get_context("fork")) as pool:
-        return list(pool.map(_iterations, tasks))
 
 
 def main() -> None:
@@ -92,7 +75,11 @@ def main() -> None:
         else:
             first = opt.block * SPARK_MAPS
             episodes = Episodes.grid(FITNESS_SEED, SPARK_MAPS, SPARK_RUNS, first)
-        per = _measure(base, X, world, episodes, a.workers)
+        per = [
+            run_episodes(make("mlp", weights=base.with_head(x)), world, episodes, FITNESS_SEED,
+                         a.workers)[0].astype(np.float64)
+            for x in X
+        ]  # fmt: skip
         y = np.array([p.mean() for p in per])
         rec = {"generation": g, "phase": phase, "episodes": len(episodes), "values": y.tolist(),
                "seconds": round(time.time() - t0, 1)}  # fmt: skip
