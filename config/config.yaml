@@ -110,9 +110,13 @@ select: ReLU_NoSAE
 evolve:
   optimisers: [gfwa, sep-cma]
   # How candidates are measured (docs/evolution.md §3): fixed, the paper's reading (one sample
-  # for the whole run), or resampled, beyond the paper (fresh episodes for every measurement,
-  # a challenger confirmed beside the firework before it is accepted).
+  # for the whole run), or beyond the paper resampled (fresh episodes for every measurement,
+  # a challenger confirmed beside the firework before it is accepted) or raced (the best few
+  # sparks confirmed beside the firework on `race.blocks` fresh blocks).
   protocol: fixed
+  # Under raced: how many of a generation's best candidates race the firework, and on how many
+  # fresh fitness blocks (10 x 50 episodes: a paired difference to about +-1.7, §3.6).
+  race: {challengers: 3, blocks: 10}
   generations: 20
   sparks: 11
   amplitude: 0.003

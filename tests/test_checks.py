@@ -167,7 +167,11 @@ def test_the_default_config_passes():
         (lambda c: c["train"].update(group="pair"), r"^train.group: 'pair' is not one of "),
         (
             lambda c: c["evolve"].update(protocol="racing"),
-            r"^evolve.protocol: 'racing' is not one of \['fixed', 'resampled'\]$",
+            r"^evolve.protocol: 'racing' is not one of \['fixed', 'resampled', 'raced'\]$",
+        ),
+        (
+            lambda c: c["evolve"]["race"].update(blocks=0),
+            r"^evolve.race.blocks: 0 is less than the minimum of 1$",
         ),
         (
             lambda c: c["dagger"].update(mode="scratch"),

@@ -172,6 +172,62 @@ def test_resampled_protocol_by_hand():
     assert opt.amplitude == pytest.approx(0.5 * 0.9 * 1.2 * 0.9, rel=1e-15)
 
 
+def test_raced_protocol_by_hand():
+    """docs/evolution.md §3.6 worked through: two challengers race the firework on two blocks,
+    the lowest there is accepted if it beats the firework, and every value of the firework
+    joins its estimate weighted by the blocks it was measured on."""
+    kw = dict(amplitude=0.5, sparks=3, sigma=0.34, seed=1, protocol="raced", challengers=2,
+              confirm_blocks=2)  # fmt: skip
+    budget = gfwa.run_budget("raced", 2, 3, challengers=2, confirm_blocks=2)
+    assert budget == 1 + 2 * (3 + 1 + 3 * 2) + 2 == 23
+    opt = GFWA(np.zeros(3), budget=budget, **kw)
+    # per (first block, blocks), the values of its asks in order; a race asks the challengers
+    # in the order of their values on the sparks' block, then the firework
+    script = {(0, 1): [[10.0]], (1, 1): [[5.0, 7.0, 6.0], [9.0]], (2, 2): [[8.0, 4.0, 6.0]],
+              (4, 1): [[3.0, 2.0, 9.0], [1.0]], (5, 2): [[7.0, 7.5, 7.0]],
+              (7, 2): [[5.0]]}  # fmt: skip
+    seen, asked, raced = [], {}, {}
+    while not opt.done:
+        X, key = opt.ask(), (opt.block, opt.blocks)
+        k = asked.get(key, 0)
+        asked[key] = k + 1
+        seen.append((*key, X.shape[0]))
+        if opt.phase == "confirm":
+            np.testing.assert_array_equal(X[-1], opt.x)  # the firework is the last row
+            raced[opt.generation + 1] = X[:-1].copy()
+        elif opt.phase == "sparks":
+            sparks = X.copy()
+        elif opt.phase == "guide" and opt.generation == 0:
+            first_sparks = sparks
+        opt.tell(script[key][k])
+    assert seen == [(0, 1, 1), (1, 1, 3), (1, 1, 1), (2, 2, 3), (4, 1, 3), (4, 1, 1),
+                    (5, 2, 3), (7, 2, 1)]  # fmt: skip
+    assert opt.evaluations == 1 + 4 + 3 * 2 + 4 + 3 * 2 + 2 == 23 and opt.done
+    h = opt.history
+    # generation 1: the sparks scored 5, 7, 6 and the guide 9, so sparks 0 and 2 race (in that
+    # order); spark 2 scores 4 on blocks 2-3, below the firework's 6: accepted, A x 1.2
+    np.testing.assert_array_equal(raced[1], first_sparks[[0, 2]])
+    assert h[1]["accepted"] == "spark" and h[1]["best"] == 4.0
+    assert h[1]["challengers"] == [8.0, 4.0] and (h[1]["challenger"], h[1]["firework"]) == (4, 6)
+    # generation 2: the guide (1) and spark 1 (2) race; neither beats the firework's 7 (the
+    # tie keeps the firework): its estimate holds 7 on two blocks, then the final 5 on two,
+    # and the last generation's record shows that final estimate
+    assert h[2]["accepted"] == "none" and h[2]["challenger"] == h[2]["firework"] == 7.0
+    np.testing.assert_array_equal(raced[2][1], sparks[1])
+    assert h[2]["best"] == opt.fx == (7.0 * 2 + 5.0 * 2) / 4
+    np.testing.assert_array_equal(opt.x, first_sparks[2])
+    assert opt.amplitude == pytest.approx(0.5 * 1.2 * 0.9, rel=1e-15)
+
+
+@pytest.mark.parametrize("protocol, kw", [("fixed", {}), ("resampled", {}),
+                                          ("raced", dict(challengers=3, confirm_blocks=4))])  # fmt: skip
+def test_a_run_spends_exactly_the_budget_run_budget_names(protocol, kw):
+    budget = gfwa.run_budget(protocol, 5, 11, **kw)
+    opt = _drive(GFWA(np.zeros(4), budget=budget, amplitude=0.1, protocol=protocol, **kw),
+                 lambda X, block=0, blocks=1: np.sum(X**2, axis=1))  # fmt: skip
+    assert opt.evaluations == budget and opt.generation == 5
+
+
 def test_resampled_protocol_records_no_winners_curse_where_the_fixed_one_does():
     """Under pure noise nothing is better than anything: the fixed protocol's recorded best
     still falls far below the true 0 (the best of many draws, kept), while the resampled
@@ -318,7 +374,10 @@ def _drive(opt: GFWA, f, stop_after: int | None = None) -> GFWA:
         asks += 1
         if stop_after is not None and asks == stop_after:
             return opt
-        opt.tell(f(X, opt.block) if opt.protocol == "resampled" else f(X))
+        if opt.protocol == "raced":
+            opt.tell(f(X, opt.block, opt.blocks))
+        else:
+            opt.tell(f(X, opt.block) if opt.protocol == "resampled" else f(X))
     return opt
 
 
@@ -329,14 +388,15 @@ def _same(a: GFWA, b: GFWA) -> None:
     assert a.rng.bit_generator.state == b.rng.bit_generator.state
 
 
-@pytest.mark.parametrize("protocol", ["fixed", "resampled"])
+@pytest.mark.parametrize("protocol", ["fixed", "resampled", "raced"])
 def test_resume_from_state_is_bit_identical(protocol):
-    def f(X, block=0):
-        wobble = 0.1 * np.sin(50 * X + block).sum(axis=1)  # another value on every block
+    def f(X, block=0, blocks=1):
+        wobble = 0.1 * np.sin(50 * X + block + 0.1 * blocks).sum(axis=1)  # per block and span
         return np.sum((X - 0.3) ** 2, axis=1) + wobble
 
+    race = dict(challengers=2, confirm_blocks=3) if protocol == "raced" else {}
     kw = dict(budget=601, amplitude=0.2, sparks=11, bounds=(-0.5, 0.5), seed=7,
-              protocol=protocol)  # fmt: skip
+              protocol=protocol, **race)  # fmt: skip
     ref = _drive(GFWA(np.zeros(8), **kw), f)
     for stop_after in (1, 2, 3, 10, 37, 60):  # x0, sparks, guide asks, mid-run, untold asks
         part = _drive(GFWA(np.zeros(8), **kw), f, stop_after=stop_after)
@@ -345,7 +405,7 @@ def test_resume_from_state_is_bit_identical(protocol):
         resumed = GFWA.from_state(state)
         _same(_drive(resumed, f), ref)
     assert ref.done and ref.evaluations <= 601
-    if protocol == "resampled":  # the generations confirmed their challengers
+    if protocol != "fixed":  # the generations confirmed their challengers
         assert all("challenger" in r for r in ref.history[1:])
 
 
@@ -411,7 +471,12 @@ def test_same_seed_same_run_and_different_seed_different_run():
         (dict(bounds=(-np.inf, np.inf)), "finite"),
         (dict(bounds=(1.0, 2.0)), "x0 must lie inside bounds"),
         (dict(bounds=5.0), "pair"),
-        (dict(protocol="racing"), r"protocol must be one of \(.fixed., .resampled.\)"),
+        (dict(protocol="racing"), r"protocol must be one of \(.fixed., .resampled., .raced.\)"),
+        (dict(challengers=2), "challengers=2 needs protocol 'raced'"),
+        (dict(confirm_blocks=3, protocol="resampled"), "confirm_blocks=3 needs protocol 'raced'"),
+        (dict(challengers=0, protocol="raced"), "challengers must be an integer >= 1"),
+        (dict(confirm_blocks=True, protocol="raced"), "confirm_blocks must be an integer"),
+        (dict(challengers=13, protocol="raced"), r"challengers must be at most sparks \+ 1 = 12"),
     ],
 )
 def test_bad_input_names_the_parameter(kw, match):
@@ -495,3 +560,22 @@ def test_sep_cma_resampled_measures_each_generation_on_its_own_block_and_returns
     assert np.sum((res.x - shift) ** 2) < 45.0  # measured 2.6 to 8.0 over four seeds
     with pytest.raises(ValueError, match="protocol"):
         minimize_sep_cma(noisy, x0, budget=100, sigma0=1.0, protocol="racing")
+
+
+def test_sep_cma_raced_measures_each_generation_on_its_span_of_blocks():
+    spans = []
+
+    def f(X, block, blocks):
+        spans.append((block, blocks, X.shape[0]))
+        return np.sum(X**2, axis=1) + 0.01 * block
+
+    res = minimize_sep_cma(f, np.ones(4), budget=1 + 5 * 13 * 3 + 3, sigma0=0.1, popsize=12,
+                           seed=0, protocol="raced", blocks=3)  # fmt: skip
+    # x0 on block 0, generation g's 12 candidates and the mean on blocks 1 + 3 (g - 1) ...,
+    # the final mean on the 3 blocks after the last generation's
+    assert spans == [(0, 1, 1)] + [(1 + 3 * g, 3, 13) for g in range(5)] + [(16, 3, 1)]
+    assert res.nfev == 1 + 5 * 13 * 3 + 3
+    with pytest.raises(ValueError, match="blocks=3 needs protocol 'raced'"):
+        minimize_sep_cma(f, np.ones(4), budget=100, sigma0=0.1, protocol="resampled", blocks=3)
+    with pytest.raises(ValueError, match="blocks must be an integer >= 1"):
+        minimize_sep_cma(f, np.ones(4), budget=100, sigma0=0.1, protocol="raced", blocks=0)

@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from swarmcore import learning
+from swarmcore.gfwa import run_budget
 from swarmcore.errors import ParameterError
 from swarmcore.nets import FNN, Weights, load_weights, save_weights
 from swarmcore.world import World
@@ -156,11 +157,11 @@ def test_a_killed_evolution_resumes_to_the_same_rnse(tmp_path, monkeypatch, capl
     real = learning._Fitness.__call__
     calls = {"n": 0}
 
-    def dies_at_the_fifth_call(self, X, block=0):
+    def dies_at_the_fifth_call(self, X, block=0, blocks=1):
         calls["n"] += 1
         if calls["n"] == 5:  # in generation 2, between its sparks and its guiding spark
             raise Killed
-        return real(self, X, block)
+        return real(self, X, block, blocks)
 
     monkeypatch.setattr(learning._Fitness, "__call__", dies_at_the_fifth_call)
     args = (spec(), src, run / "w.pt", run / "h.csv", run / "s.json")
@@ -185,11 +186,11 @@ def test_a_killed_sep_cma_run_replays_its_record_and_ends_as_an_uninterrupted_on
     real = learning._Fitness.__call__
     calls = {"n": 0}
 
-    def counted(self, X, block=0):
+    def counted(self, X, block=0, blocks=1):
         calls["n"] += 1
         if calls["n"] == calls.get("die"):
             raise Killed
-        return real(self, X, block)
+        return real(self, X, block, blocks)
 
     monkeypatch.setattr(learning._Fitness, "__call__", counted)
     ref = tmp_path / "ref"
@@ -224,38 +225,48 @@ def test_a_killed_sep_cma_run_replays_its_record_and_ends_as_an_uninterrupted_on
         )  # fmt: skip
 
 
+@pytest.mark.parametrize("protocol", ["resampled", "raced"])
 @pytest.mark.parametrize("optimiser", ["gfwa", "sep-cma"])
 def test_a_killed_resampled_evolution_resumes_to_the_same_rnse_on_blocks_never_reused(
-    tmp_path, monkeypatch, optimiser
+    tmp_path, monkeypatch, optimiser, protocol
 ):
     src = save_weights(tmp_path / "rns.pt", tiny_weights(1))
-    sp = {**spec(optimiser, 3), "protocol": "resampled", "budget": 2 + 3 * (4 + 3)}
+    race = {"challengers": 2, "blocks": 3}
+    sp = {**spec(optimiser, 3), "protocol": protocol, "race": race,
+          "budget": run_budget(protocol, 3, 4, 2, 3) if protocol == "raced" else 2 + 3 * 7}  # fmt: skip
     real = learning._Fitness.__call__
     calls: dict = {"blocks": [], "die": None}
 
-    def counted(self, X, block=0):
-        calls["blocks"].append(block)
-        if len(calls["blocks"]) == calls["die"]:
+    def counted(self, X, block=0, blocks=1):
+        calls["blocks"].extend(range(block, block + blocks))
+        calls["spans"].append((block, blocks, len(self.episodes(block, blocks))))
+        if len(calls["spans"]) == calls["die"]:
             raise Killed
-        return real(self, X, block)
+        return real(self, X, block, blocks)
 
     monkeypatch.setattr(learning._Fitness, "__call__", counted)
     ref = tmp_path / "ref"
     ref.mkdir()
+    calls["spans"] = []
     learning.evolve(sp, src, ref / "w.pt", ref / "h.csv", ref / "s.json")
     blocks = calls["blocks"]
     # a call per block, but GFWA's sparks and guiding spark share theirs
     shared = [b for b in blocks if blocks.count(b) > 1]
     assert blocks == sorted(blocks) and blocks[0] == 0
     assert all(blocks.count(b) == 2 for b in shared) and (optimiser == "gfwa") == bool(shared)
+    # a span of blocks holds their episodes: blocks x maps x runs of them (1 x 2 a block)
+    assert all(n == 2 * k for _, k, n in calls["spans"])
+    if protocol == "raced":  # GFWA's races and final on 3 blocks; sep-CMA's generations on
+        # the 2 that GFWA's 4 + 1 + 3 x 3 = 14 evaluations pay for a population of 5 and the mean
+        assert {k for _, k, _ in calls["spans"][1:]} == ({1, 3} if optimiser == "gfwa" else {2})
 
     run = tmp_path / "run"
     run.mkdir()
     args = (sp, src, run / "w.pt", run / "h.csv", run / "s.json")
-    calls.update(blocks=[], die=4)
+    calls.update(blocks=[], spans=[], die=4)
     with pytest.raises(Killed):
         learning.evolve(*args, checkpoint=run / "ck.json")
-    calls.update(blocks=[], die=None)
+    calls.update(blocks=[], spans=[], die=None)
     learning.evolve(*args, checkpoint=run / "ck.json")
     assert np.array_equal(load_weights(run / "w.pt").head(), load_weights(ref / "w.pt").head())
     assert (run / "h.csv").read_bytes() == (ref / "h.csv").read_bytes()

@@ -286,6 +286,7 @@ def test_learned_strategies_read_the_networks_of_their_stage():
 
 
 def test_the_evolution_protocol_sets_the_budget_and_only_resampled_is_named_in_the_spec():
+    """Only the protocols beyond the paper are named (and raced's race with it)."""
     cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse"])
     ev = cfg["evolve"]
     g, s = ev["generations"], ev["sparks"]
@@ -301,6 +302,11 @@ def test_the_evolution_protocol_sets_the_budget_and_only_resampled_is_named_in_t
     assert resampled.params["protocol"] == "resampled"
     assert resampled.params["budget"] == 2 + g * (s + 3)
     assert resampled.full_key != fixed.full_key
+    assert "race" not in resampled.params and "race" not in fixed.params
+    (raced,) = evolutions("raced")
+    k, b = ev["race"]["challengers"], ev["race"]["blocks"]
+    assert raced.params["protocol"] == "raced" and raced.params["race"] == ev["race"]
+    assert raced.params["budget"] == 1 + g * (s + 1 + (k + 1) * b) + b
 
 
 def test_learning_config_errors_name_the_key():
@@ -310,6 +316,9 @@ def test_learning_config_errors_name_the_key():
     bad_fit = {**cfg["evolve"], "fitness": {**cfg["evolve"]["fitness"], "seed": cfg["seed"]}}
     with pytest.raises(errors.ConfigError, match="evolve.fitness.seed"):
         plan(dict(cfg, evolve=bad_fit), repo=REPO)
+    many = {**cfg["evolve"], "protocol": "raced", "race": {"challengers": 13, "blocks": 2}}
+    with pytest.raises(errors.ConfigError, match=r"evolve.race.challengers: 13 is more than "):
+        plan(dict(cfg, evolve={**many, "sparks": 11}), repo=REPO)
     bad_train = {**cfg["train"], "config": {"max_stepz": 5}}
     with pytest.raises(errors.ConfigError, match="train.config: .*'max_stepz'"):
         plan(dict(cfg, train=bad_train), repo=REPO)

@@ -21,7 +21,8 @@ function evaluations, x0's included; a generation (``sparks + 1`` evaluations) s
 fits in what is left, so a budget is an upper bound. Under the "resampled" protocol (beyond the
 paper, docs/evolution.md §3.2) each generation also measures its best candidate beside the
 firework on fresh episodes before accepting it, and the run ends by measuring the firework
-once more.
+once more; under "raced" (§3.6) its few best candidates race the firework on several fresh
+blocks at once.
 
 :func:`minimize_sep_cma` runs pycma's separable CMA-ES behind the same ``f``/budget interface, for
 the comparison of docs/evolution.md §4.
@@ -49,9 +50,11 @@ _log = logging.getLogger(__name__)
 __all__ = [
     "GFWA",
     "MinimizeResult",
+    "generation_cost",
     "guiding_vector",
     "minimize",
     "minimize_sep_cma",
+    "run_budget",
 ]
 
 Objective = Callable[[np.ndarray], Any]
@@ -62,8 +65,9 @@ _PHASES = ("init", "sparks", "guide", "confirm", "final", "done")
 #: How a candidate's value is measured (docs/evolution.md §3): "fixed", the paper's reading,
 #: every value on the same episodes; "resampled", each generation's sparks on fresh common
 #: episodes, and the best of them accepted only if it beats the firework on further fresh
-#: episodes that both run.
-PROTOCOLS = ("fixed", "resampled")
+#: episodes that both run; "raced", as "resampled", but the ``challengers`` best of the
+#: sparks all race the firework, on ``confirm_blocks`` fresh blocks (§3.6).
+PROTOCOLS = ("fixed", "resampled", "raced")
 
 
 @dataclass(frozen=True)
@@ -173,6 +177,27 @@ def _as_values(values: Any, k: int, what: str = "values") -> np.ndarray:
 # --------------------------------------------------------------------------- the operators
 
 
+def generation_cost(
+    protocol: str, sparks: int, challengers: int = 1, confirm_blocks: int = 1
+) -> int:
+    """The evaluations a GFWA generation spends, a candidate measured on a block being one:
+    ``sparks + 1`` under "fixed" (sparks and guide), ``sparks + 3`` under "resampled" (and the
+    challenger beside the firework), ``sparks + 1 + (challengers + 1) x confirm_blocks`` under
+    "raced" (docs/evolution.md §3.2, §3.6)."""
+    if protocol == "fixed":
+        return sparks + 1
+    return sparks + 1 + (challengers + 1) * confirm_blocks
+
+
+def run_budget(
+    protocol: str, generations: int, sparks: int, challengers: int = 1, confirm_blocks: int = 1
+) -> int:
+    """The budget of ``generations`` generations, x0's evaluation included and, under
+    "resampled" and "raced", the final firework's re-measurement on ``confirm_blocks`` blocks."""
+    per = generation_cost(protocol, sparks, challengers, confirm_blocks)
+    return 1 + generations * per + (0 if protocol == "fixed" else confirm_blocks)
+
+
 def guide_count(sparks: int, sigma: float) -> int:
     """``k = floor(sigma * sparks)``, at least 1 (docs/evolution.md §1.2.3; 2 for the paper's 11
     sparks).
@@ -206,10 +231,11 @@ class GFWA:
     (k = 1). Under ``protocol="resampled"`` (docs/evolution.md §3.2) each generation then asks
     the challenger (the best of its sparks and guide) beside the firework (k = 2), on
     episodes of their own, and the run ends by asking the firework once more (k = 1);
-    :attr:`block` names the episodes each ask is for. Asking again before telling returns
-    the same candidates. :meth:`state_dict` / :meth:`from_state` (and :meth:`save` /
-    :meth:`load`) capture everything, the random generator included, so a resumed run ends
-    bit-identical to an uninterrupted one.
+    :attr:`block` names the episodes each ask is for. ``protocol="raced"`` (§3.6) asks the
+    ``challengers`` best beside the firework, on :attr:`blocks` = ``confirm_blocks`` blocks.
+    Asking again before telling returns the same candidates. :meth:`state_dict` /
+    :meth:`from_state` (and :meth:`save` / :meth:`load`) capture everything, the random
+    generator included, so a resumed run ends bit-identical to an uninterrupted one.
     """
 
     def __init__(
@@ -225,6 +251,8 @@ class GFWA:
         bounds: Any = None,
         seed: int = 0,
         protocol: str = "fixed",
+        challengers: int = 1,
+        confirm_blocks: int = 1,
     ) -> None:
         x = _as_point(x0)
         if protocol not in PROTOCOLS:
@@ -236,6 +264,16 @@ class GFWA:
             # two sparks at least, or the best and worst sets of the guiding vector coincide
             raise ParameterError(f"sparks must be an integer >= 2, got {sparks!r}")
         self.sparks = int(sparks)
+        for name, v in (("challengers", challengers), ("confirm_blocks", confirm_blocks)):
+            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
+                raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
+            if protocol != "raced" and v != 1:
+                raise ParameterError(f"{name}={v!r} needs protocol 'raced' (others race 1 on 1)")
+        if challengers > sparks + 1:
+            raise ParameterError(
+                f"challengers must be at most sparks + 1 = {sparks + 1}, got {challengers!r}"
+            )
+        self.challengers, self.confirm_blocks = int(challengers), int(confirm_blocks)
         try:
             self.sigma = float(sigma)
         except (TypeError, ValueError):
@@ -270,8 +308,8 @@ class GFWA:
         # and count), and the challenger awaiting its confirmation.
         self.incumbent_sum = 0.0
         self.incumbent_n = 0
-        self.challenger: np.ndarray | None = None
-        self.challenger_from = "none"
+        self.challenger: np.ndarray | None = None  # (challengers, d)
+        self.challenger_from: list[str] = []
         self.pending_record: dict[str, Any] = {}
 
     # ----------------------------------------------------------------------- properties
@@ -282,22 +320,30 @@ class GFWA:
 
     @property
     def block(self) -> int:
-        """Which episodes the pending ask is to be measured on (always 0 under "fixed").
+        """The first block of episodes the pending ask is to be measured on (always 0 under
+        "fixed"); :attr:`blocks` says how many consecutive blocks from it.
 
-        Under "resampled", x0 is measured on block 0, generation g's sparks and guiding spark
-        on block 2g - 1, its challenger and the firework on block 2g, and the final firework
-        once more on the block after the last generation's: blocks never repeat, so no point
+        Under "resampled" and "raced" a generation takes 1 + B blocks, B = ``confirm_blocks``
+        (1 under "resampled"): x0 is measured on block 0, generation g's sparks and guiding
+        spark on block 1 + (g - 1)(1 + B), its challengers and the firework on the B blocks
+        after it, and the final firework once more on the B blocks after the last generation's
+        (under "resampled": 2g - 1, 2g, and the block after): blocks never repeat, so no point
         is measured twice on the same episodes.
         """
         if self.protocol == "fixed" or self.phase == "init":
             return 0
-        g = self.generation + 1
-        return 2 * g if self.phase == "confirm" else 2 * g - 1
+        first = 1 + self.generation * (1 + self.confirm_blocks)
+        return first + 1 if self.phase == "confirm" else first
+
+    @property
+    def blocks(self) -> int:
+        """How many consecutive blocks from :attr:`block` the pending ask is measured on."""
+        return self.confirm_blocks if self.phase in ("confirm", "final") else 1
 
     @property
     def per_generation(self) -> int:
-        """The evaluations one generation spends at most ("resampled": one more at the end)."""
-        return self.sparks + 1 if self.protocol == "fixed" else self.sparks + 3
+        """The evaluations one generation spends at most (:func:`generation_cost`)."""
+        return generation_cost(self.protocol, self.sparks, self.challengers, self.confirm_blocks)
 
     @property
     def done(self) -> bool:
@@ -317,6 +363,8 @@ class GFWA:
             "bounds": None if self.bounds is None else [b.tolist() for b in self.bounds],
             "seed": self.seed,
             "protocol": self.protocol,
+            "challengers": self.challengers,
+            "confirm_blocks": self.confirm_blocks,
         }
 
     # ----------------------------------------------------------------------- ask / tell
@@ -331,7 +379,7 @@ class GFWA:
             elif self.phase == "sparks":
                 self.pending = self._explode()
             elif self.phase == "confirm":
-                self.pending = np.vstack([self.challenger, self.x])
+                self.pending = np.vstack([self.challenger, self.x[None, :]])
             elif self.phase == "final":
                 self.pending = self.x[None, :].copy()
             else:  # "guide"
@@ -346,10 +394,10 @@ class GFWA:
         y = _as_values(values, self.pending.shape[0])
         cands = self.pending
         self.pending = None
-        self.evaluations += y.size
+        self.evaluations += y.size * self.blocks
         if self.phase == "init":
             self.fx = float(y[0])
-            if self.protocol == "resampled":
+            if self.protocol != "fixed":
                 self.incumbent_sum, self.incumbent_n = self.fx, 1
             self._record(accepted="init", improved=False, used=self.amplitude, extra={})
             self._next_generation()
@@ -357,12 +405,13 @@ class GFWA:
             self.spark_points, self.spark_values = cands, y
             self.phase = "guide"
         elif self.phase == "confirm":
-            self._confirm(float(y[0]), float(y[1]))
+            self._confirm(y)
         elif self.phase == "final":
             # docs/evolution.md §3.2: the value the run reports is a mean of measurements the
-            # firework was never chosen on, even when the last generation accepted it
-            self.incumbent_sum += float(y[0])
-            self.incumbent_n += 1
+            # firework was never chosen on, even when the last generation accepted it (each
+            # weighted by its blocks)
+            self.incumbent_sum += float(y[0]) * self.blocks
+            self.incumbent_n += self.blocks
             self.fx = self.incumbent_sum / self.incumbent_n
             self.history[-1]["best"] = self.fx
             self.phase = "done"
@@ -393,37 +442,47 @@ class GFWA:
         # docs/evolution.md §1.2.4-5: elitist choice among {firework, sparks, guide}; the
         # amplitude grows on a strict improvement, shrinks otherwise. On a tie the spark (told
         # first) wins, and a candidate merely equal to the firework does not replace it.
-        ib = int(np.argmin(self.spark_values))
-        f_spark = float(self.spark_values[ib])
-        if f_guide < f_spark:
-            cand, f_cand, who = guide, f_guide, "guide"
-        else:
-            cand, f_cand, who = self.spark_points[ib], f_spark, "spark"
+        # the sparks, then the guide, in the order of their values: a stable sort, so on a tie
+        # a spark wins over the guide and the earlier spark over the later
+        points = np.vstack([self.spark_points, guide[None, :]])
+        values = np.append(self.spark_values, f_guide)
+        order = np.argsort(values, kind="stable")
+        who = ["spark"] * self.sparks + ["guide"]
         self.pending_record = {
-            "best_spark": f_spark,
+            "best_spark": float(self.spark_values.min()),
             "guide": f_guide,
             "guide_norm": float(np.linalg.norm(guide - self.x)),  # |delta| unless bounds moved G
         }
         self.spark_points = self.spark_values = None
         if self.protocol == "fixed":
-            self._settle(cand, f_cand, who, improved=f_cand < self.fx)
+            i = int(order[0])
+            self._settle(points[i], float(values[i]), who[i], improved=values[i] < self.fx)
         else:
             # docs/evolution.md §3.2: the best of 12 is biased low by its own selection, so it
-            # is only a challenger until episodes it was not chosen on confirm it.
-            self.challenger, self.challenger_from = cand.copy(), who
+            # is only a challenger until episodes it was not chosen on confirm it; "raced"
+            # (§3.6) sends the best few, since on one block the truly best is often not first.
+            keep = order[: self.challengers]
+            self.challenger = points[keep].copy()
+            self.challenger_from = [who[int(i)] for i in keep]
             self.phase = "confirm"
 
-    def _confirm(self, f_challenger: float, f_firework: float) -> None:
-        # docs/evolution.md §3.2: both on the same fresh episodes, so that the maps' difficulty,
-        # the larger part of the noise, cancels; the firework's value joins its estimate, which
-        # a new firework starts afresh (its confirmation value was chosen on).
+    def _confirm(self, y: np.ndarray) -> None:
+        # docs/evolution.md §3.2: the challengers and the firework on the same fresh episodes,
+        # so that the maps' difficulty, the larger part of the noise, cancels; the firework's
+        # value joins its estimate, which a new firework starts afresh (its confirmation value
+        # was chosen on). Of several challengers the lowest there races the firework (§3.6).
+        f_firework = float(y[-1])
+        i = int(np.argmin(y[:-1]))
+        f_challenger = float(y[i])
         self.pending_record.update(challenger=f_challenger, firework=f_firework)
-        self.incumbent_sum += f_firework
-        self.incumbent_n += 1
-        cand, self.challenger = self.challenger, None
+        if self.challengers > 1:
+            self.pending_record.update(challengers=[float(v) for v in y[:-1]])
+        self.incumbent_sum += f_firework * self.blocks
+        self.incumbent_n += self.blocks
+        cand, who, self.challenger = self.challenger[i], self.challenger_from[i], None
         if f_challenger < f_firework:
             self.incumbent_sum, self.incumbent_n = 0.0, 0
-            self._settle(cand, f_challenger, self.challenger_from, improved=True)
+            self._settle(cand, f_challenger, who, improved=True)
         else:
             self._settle(None, None, "none", improved=False)
 
@@ -437,7 +496,7 @@ class GFWA:
         else:
             who = "none"
             self.amplitude = used * self.cr
-            if self.protocol == "resampled":
+            if self.protocol != "fixed":
                 self.fx = self.incumbent_sum / self.incumbent_n
         self.generation += 1
         self._record(accepted=who, improved=improved, used=used, extra=self.pending_record)
@@ -447,8 +506,8 @@ class GFWA:
         if self.protocol == "fixed":
             fits = self.evaluations + self.per_generation <= self.budget
             self.phase = "sparks" if fits else "done"
-        else:  # one evaluation is kept for the firework's final re-measurement
-            fits = self.evaluations + self.per_generation + 1 <= self.budget
+        else:  # the firework's final re-measurement is kept in reserve
+            fits = self.evaluations + self.per_generation + self.confirm_blocks <= self.budget
             self.phase = "sparks" if fits else "final"
 
     def _record(self, *, accepted: str, improved: bool, used: float, extra: dict) -> None:
@@ -512,7 +571,7 @@ class GFWA:
             "incumbent_sum": self.incumbent_sum,
             "incumbent_n": self.incumbent_n,
             "challenger": arr(self.challenger),
-            "challenger_from": self.challenger_from,
+            "challenger_from": list(self.challenger_from),
             "pending_record": dict(self.pending_record),
         }
 
@@ -543,7 +602,9 @@ class GFWA:
         opt.incumbent_sum = float(state.get("incumbent_sum", 0.0))
         opt.incumbent_n = int(state.get("incumbent_n", 0))
         opt.challenger = arr(state.get("challenger"))
-        opt.challenger_from = state.get("challenger_from", "none")
+        if opt.challenger is not None:
+            opt.challenger = np.atleast_2d(opt.challenger)
+        opt.challenger_from = list(state.get("challenger_from", []))
         opt.pending_record = dict(state.get("pending_record", {}))
         return opt
 
@@ -561,9 +622,15 @@ class GFWA:
 # --------------------------------------------------------------------------- drivers
 
 
-def _evaluate(f: Objective, X: np.ndarray, block: int | None = None) -> np.ndarray:
-    """``f(X)``, or ``f(X, block)`` under the resampled protocol; checked to hold k values."""
-    y = f(X.copy()) if block is None else f(X.copy(), block)
+def _evaluate(
+    f: Objective, X: np.ndarray, block: int | None = None, blocks: int | None = None
+) -> np.ndarray:
+    """``f(X)``; ``f(X, block)`` under the resampled protocol, ``f(X, block, blocks)`` under
+    the raced one; checked to hold k values."""
+    if block is None:
+        y = f(X.copy())
+    else:
+        y = f(X.copy(), block) if blocks is None else f(X.copy(), block, blocks)
     return _as_values(y, X.shape[0], what="f's return value")
 
 
@@ -581,6 +648,8 @@ def minimize(
     seed: int = 0,
     checkpoint: str | os.PathLike | None = None,
     protocol: str = "fixed",
+    challengers: int = 1,
+    confirm_blocks: int = 1,
 ) -> MinimizeResult:
     """Minimise ``f`` with GFWA from ``x0`` within ``budget`` function evaluations.
 
@@ -590,7 +659,8 @@ def minimize(
     none) or ``(lower, upper)``, scalars or length-d arrays. With ``checkpoint`` set, the state
     is saved there after every call of ``f``, and an existing checkpoint of the same run (same
     arguments) is resumed; the result is then bit-identical to an uninterrupted run.
-    Under ``protocol="resampled"`` ``f`` is called as ``f(X, block)`` (:attr:`GFWA.block`).
+    Under ``protocol="resampled"`` ``f`` is called as ``f(X, block)`` (:attr:`GFWA.block`),
+    under ``"raced"`` as ``f(X, block, blocks)`` (:attr:`GFWA.blocks`).
     """
     opt = GFWA(
         x0,
@@ -603,6 +673,8 @@ def minimize(
         bounds=bounds,
         seed=seed,
         protocol=protocol,
+        challengers=challengers,
+        confirm_blocks=confirm_blocks,
     )
     if checkpoint is not None and Path(checkpoint).exists():
         resumed = GFWA.load(checkpoint)
@@ -620,7 +692,8 @@ def minimize(
         )  # fmt: skip
     while not opt.done:
         X = opt.ask()
-        opt.tell(_evaluate(f, X, opt.block if protocol == "resampled" else None))
+        block = None if protocol == "fixed" else opt.block
+        opt.tell(_evaluate(f, X, block, opt.blocks if protocol == "raced" else None))
         if checkpoint is not None:
             opt.save(checkpoint)
     return opt.result()
@@ -654,6 +727,7 @@ def minimize_sep_cma(
     popsize: int = 12,
     seed: int = 0,
     protocol: str = "fixed",
+    blocks: int = 1,
 ) -> MinimizeResult:
     """Minimise ``f`` with pycma's separable CMA-ES (``CMA_diagonal=True``), same interface.
 
@@ -669,6 +743,9 @@ def minimize_sep_cma(
     population and the distribution's mean measured together on block g, and the result is
     the final mean (the centre that averages the noise out, not a lucky point), measured once
     more on a block of its own; ``history`` then records the mean's values.
+    ``protocol="raced"`` (§3.6): as "resampled", each measurement on ``blocks`` consecutive
+    blocks, ``f(X, block, blocks)``: generation g's on blocks 1 + (g - 1) blocks on, the final
+    mean's on the ``blocks`` after the last generation's.
     """
     import cma  # imported here: only this helper needs it
 
@@ -680,12 +757,19 @@ def minimize_sep_cma(
     seed = _check_seed(seed)
     if protocol not in PROTOCOLS:
         raise ParameterError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
-    resampled = protocol == "resampled"
+    if isinstance(blocks, bool) or not isinstance(blocks, int | np.integer) or blocks < 1:
+        raise ParameterError(f"blocks must be an integer >= 1, got {blocks!r}")
+    if protocol != "raced" and blocks != 1:
+        raise ParameterError(f"blocks={blocks!r} needs protocol 'raced' (others measure on 1)")
+    resampled = protocol != "fixed"
     # pycma treats seed 0 as "seed from the clock"; derive a fixed non-zero seed instead.
     cma_seed = int(np.random.SeedSequence(seed).generate_state(1)[0]) % (2**31 - 2) + 1
 
-    def measure(X: np.ndarray, block: int) -> np.ndarray:
-        return _evaluate(f, X, block if resampled else None)
+    def measure(X: np.ndarray, generation: int) -> np.ndarray:
+        first = 0 if generation == 0 else 1 + (generation - 1) * blocks
+        if protocol == "raced":  # x0 on block 0 alone, as GFWA's
+            return _evaluate(f, X, first, blocks if generation > 0 else 1)
+        return _evaluate(f, X, first if resampled else None)
 
     best_x, best_f = x.copy(), float(measure(x[None, :], 0)[0])
     evals = 1
@@ -716,8 +800,9 @@ def minimize_sep_cma(
     with _global_numpy_rng(holder):
         es = cma.CMAEvolutionStrategy(x.tolist(), sigma0, opts)
     generation, message = 0, "budget spent"
-    # "resampled" spends one evaluation more per generation (the mean) and one at the end
-    per_generation, reserve = (popsize + 1, 1) if resampled else (popsize, 0)
+    # "resampled" spends one evaluation more per generation (the mean) and one at the end;
+    # "raced" measures each on ``blocks`` blocks, a candidate on a block being one evaluation
+    per_generation, reserve = ((popsize + 1) * blocks, blocks) if resampled else (popsize, 0)
     while evals + per_generation + reserve <= budget:
         stop = es.stop()
         if stop:
@@ -729,7 +814,7 @@ def minimize_sep_cma(
         centre = np.array(es.mean, dtype=np.float64)
         generation += 1
         y = measure(np.vstack([X, centre[None, :]]) if resampled else X, generation)
-        evals += y.size
+        evals += y.size * (blocks if resampled else 1)
         pop_y = y[:popsize]
         with _global_numpy_rng(holder):
             es.tell(cands, pop_y.tolist())
@@ -754,7 +839,7 @@ def minimize_sep_cma(
     if resampled:
         best_x = np.array(es.mean, dtype=np.float64)
         best_f = float(measure(best_x[None, :], generation + 1)[0])
-        evals += 1
+        evals += blocks
         history[-1].update(evaluations=evals, best=best_f)
     return MinimizeResult(
         x=best_x,

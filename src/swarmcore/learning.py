@@ -297,21 +297,22 @@ class _Fitness:
         self.workers = max(1, int(workers))
         self.calls = 0
 
-    def episodes(self, block: int) -> Any:
+    def episodes(self, block: int, blocks: int = 1) -> Any:
+        """Blocks ``block`` ... ``block + blocks - 1``: their maps are consecutive."""
         from .engine import Episodes
 
-        return Episodes.grid(self.seed, self.maps, self.runs, first_map=block * self.maps)
+        return Episodes.grid(self.seed, self.maps * blocks, self.runs, first_map=block * self.maps)
 
     def strategy(self, head: np.ndarray) -> Any:
         from .strategies import make
 
         return make("mlp", weights=self.weights.with_head(head))
 
-    def __call__(self, X: np.ndarray, block: int = 0) -> np.ndarray:
+    def __call__(self, X: np.ndarray, block: int = 0, blocks: int = 1) -> np.ndarray:
         from .engine import run_batch, warm_up
 
         self.calls += 1
-        episodes = self.episodes(block)
+        episodes = self.episodes(block, blocks)
         strategies = [self.strategy(x) for x in np.atleast_2d(X)]
         warm_up(strategies[0], self.world)
         tasks = [(s, k) for k, s in enumerate(strategies)]
@@ -332,6 +333,14 @@ def _run_one(args: tuple) -> tuple[np.ndarray, np.ndarray]:
     return run_batch(strategy, world, episodes, seed)
 
 
+def _race(spec: Mapping[str, Any]) -> dict[str, int]:
+    """GFWA's race settings under the "raced" protocol (docs/evolution.md §3.6); none otherwise."""
+    if spec.get("protocol") != "raced":
+        return {}
+    race = spec["race"]
+    return {"challengers": int(race["challengers"]), "confirm_blocks": int(race["blocks"])}
+
+
 def _gfwa_run(
     f: _Fitness, x0: np.ndarray, spec: Mapping[str, Any], checkpoint: Path | None
 ) -> tuple[Any, list[dict[str, Any]]]:
@@ -346,6 +355,7 @@ def _gfwa_run(
         sigma=float(spec["sigma"]),
         seed=int(spec["seed"]),
         protocol=spec.get("protocol", "fixed"),
+        **_race(spec),
     )
     incumbents: list[list[float]] = []
     if checkpoint is not None and checkpoint.exists():
@@ -359,7 +369,7 @@ def _gfwa_run(
             checkpoint, opt.generation, opt.evaluations, opt.budget,
         )  # fmt: skip
     while not opt.done:
-        opt.tell(f(opt.ask(), opt.block))
+        opt.tell(f(opt.ask(), opt.block, opt.blocks))
         while len(incumbents) < len(opt.history):  # a generation ended: keep its firework
             incumbents.append(opt.x.tolist())
         if checkpoint is not None:
@@ -401,7 +411,7 @@ class _Replayed:
             self.calls = state["calls"]
             _log.info("resumed from %s: %d recorded calls to replay", checkpoint, len(self.calls))
 
-    def __call__(self, X: np.ndarray, block: int = 0) -> np.ndarray:
+    def __call__(self, X: np.ndarray, block: int = 0, blocks: int = 1) -> np.ndarray:
         X = np.atleast_2d(X)
         digest = _digest(X)
         k = self.replayed
@@ -413,7 +423,7 @@ class _Replayed:
                 )
             self.replayed += 1
             return np.array(self.calls[k]["y"], dtype=np.float64)
-        y = np.asarray(self.f(X, block), dtype=np.float64)
+        y = np.asarray(self.f(X, block, blocks), dtype=np.float64)
         self.calls.append({"x": digest, "y": y.tolist()})  # floats round-trip exactly in JSON
         self.replayed += 1
         if self.checkpoint is not None:
@@ -432,9 +442,16 @@ def _sep_cma_run(
     generation) and ``sparks + 2`` under "resampled", where the mean is measured beside it:
     the ``sparks + 3`` GFWA spends there, its challenger and firework included.
     """
-    from .gfwa import minimize_sep_cma
+    from .gfwa import generation_cost, minimize_sep_cma
 
     protocol = spec.get("protocol", "fixed")
+    popsize, blocks = int(spec["sparks"]) + (1 if protocol == "fixed" else 2), 1
+    if protocol == "raced":
+        # docs/evolution.md §3.6: a GFWA generation's evaluations spent as a population of
+        # sparks + 1 and the mean, each on as many blocks as fit (4 at the default's 11
+        # sparks, 3 challengers and 10 blocks: 52 = 13 x 4)
+        popsize = int(spec["sparks"]) + 1
+        blocks = generation_cost(protocol, int(spec["sparks"]), **_race(spec)) // (popsize + 1)
     identity = {
         "spec": {k: v for k, v in spec.items() if k != "remeasure"},
         "x0": _digest(x0),
@@ -445,9 +462,10 @@ def _sep_cma_run(
         x0,
         budget=int(spec["budget"]),
         sigma0=float(spec["amplitude"]),
-        popsize=int(spec["sparks"]) + (2 if protocol == "resampled" else 1),
+        popsize=popsize,
         seed=int(spec["seed"]),
         protocol=protocol,
+        blocks=blocks,
     )
     return res, [
         {"generation": r["generation"], "evaluations": r["evaluations"], "best": r["best"],

@@ -357,7 +357,7 @@ properties:
       RNSE.
     type: object
     additionalProperties: false
-    required: [optimisers, protocol, generations, sparks, amplitude, sigma, seed, fitness, remeasure]
+    required: [optimisers, protocol, race, generations, sparks, amplitude, sigma, seed, fitness, remeasure]
     properties:
       protocol:
         description: >
@@ -366,8 +366,19 @@ properties:
           beyond the paper: each generation's sparks on fresh episodes of the fitness seed, and
           the best of them accepted only if it beats the firework on further fresh episodes
           that both run; sep-CMA-ES measures its mean beside each generation and returns the
-          final mean.
-        enum: [fixed, resampled]
+          final mean. raced, beyond the paper: as resampled, but the best race.challengers
+          candidates race the firework on race.blocks fresh blocks; sep-CMA-ES measures its
+          population and mean on as many blocks as the same budget pays for.
+        enum: [fixed, resampled, raced]
+      race:
+        description: >
+          The raced protocol's confirmation (docs/evolution.md §3.6); ignored by the others.
+        type: object
+        additionalProperties: false
+        required: [challengers, blocks]
+        properties:
+          challengers: {type: integer, minimum: 1, maximum: 1000, description: "Candidates that race the firework (at most sparks + 1)."}
+          blocks: {type: integer, minimum: 1, maximum: 10000, description: Fresh fitness blocks of the race.}
       optimisers:
         description: >
           gfwa (the paper's) and, beyond the paper, sep-cma (pycma's separable CMA-ES with the
@@ -379,7 +390,8 @@ properties:
       generations:
         description: >
           Generations; the budget is 1 + generations x (sparks + 1) evaluations under the fixed
-          protocol, 2 + generations x (sparks + 3) under resampled. Range 1 to 100000.
+          protocol, 2 + generations x (sparks + 3) under resampled, 1 + generations x (sparks +
+          1 + (challengers + 1) x blocks) + blocks under raced. Range 1 to 100000.
         type: integer
         minimum: 1
         maximum: 100000

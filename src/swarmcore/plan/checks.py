@@ -59,7 +59,8 @@ def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
 def check_learning(config: Mapping[str, Any]) -> None:
     """The seeds of stages 1 and 2 differ from the sweeps' (a network scored on the maps it
     learnt from would be flattered), the training recipe is one swarmcore can run, and the
-    network type RNS is chosen from is trained."""
+    network type RNS is chosen from is trained; a race has no more challengers than a
+    generation has candidates."""
     from ..learning import train_config
 
     if int(config["dataset"]["seed"]) == int(config["seed"]):
@@ -71,6 +72,12 @@ def check_learning(config: Mapping[str, Any]) -> None:
         raise ConfigError(
             "evolve.fitness.seed: equal to 'seed'; RNSE would be measured on its fitness maps "
             "(use another seed)"
+        )
+    ev = config["evolve"]
+    if ev["protocol"] == "raced" and ev["race"]["challengers"] > ev["sparks"] + 1:
+        raise ConfigError(
+            f"evolve.race.challengers: {ev['race']['challengers']} is more than sparks + 1 = "
+            f"{ev['sparks'] + 1}, the candidates a generation has"
         )
     tr = config["train"]
     try:

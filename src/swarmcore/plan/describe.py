@@ -229,7 +229,10 @@ class Catalogue:
     def _evolve(self, a: store.Artefact) -> str:
         p = a.params
         fit = p["fitness"]
-        sample = "fresh for each measurement" if p.get("protocol") == "resampled" else "fixed"
+        sample = {
+            "resampled": "fresh for each measurement",
+            "raced": "fresh for each measurement, the best raced on more",
+        }.get(p.get("protocol"), "fixed")
         return (
             f"RNS's last layer evolved by {p['optimiser']}, {p['budget']} evaluations of "
             f"{int(fit['maps']) * int(fit['runs_per_map'])} fitness episodes, {sample} (Fig. 5)"

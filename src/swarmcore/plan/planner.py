@@ -25,6 +25,7 @@ from typing import Any
 from .. import store
 from ..compare import REFERENCE, comparable_config
 from ..errors import ConfigError, ParameterError
+from ..gfwa import run_budget
 from ..metrics import TESTED, order, setting_value, without_obstacles
 from ..world import World
 from . import registry as reg
@@ -309,15 +310,18 @@ class Planner:
         )
         ev = config["evolve"]
         runs = []
-        # docs/evolution.md §3: "resampled" spends sparks + 3 evaluations a generation (sparks,
-        # guide, the challenger and the firework on their confirmation) and one at the end
-        # (the final firework, or sep-CMA's final mean)
-        resampled = ev["protocol"] == "resampled"
-        per_generation = int(ev["sparks"]) + (3 if resampled else 1)
+        # docs/evolution.md §3: the budget of the protocol's generations, x0 and (but for the
+        # paper's fixed sample) the final firework's re-measurement
+        protocol = ev["protocol"]
+        race = ev["race"] if protocol == "raced" else {"challengers": 1, "blocks": 1}
+        budget = run_budget(
+            protocol, int(ev["generations"]), int(ev["sparks"]), int(race["challengers"]),
+            int(race["blocks"]),
+        )  # fmt: skip
         for opt in ev["optimisers"]:
             spec = {
                 "optimiser": opt,
-                "budget": (2 if resampled else 1) + int(ev["generations"]) * per_generation,
+                "budget": budget,
                 "amplitude": float(ev["amplitude"]),
                 "sparks": int(ev["sparks"]),
                 "sigma": float(ev["sigma"]),
@@ -326,8 +330,10 @@ class Planner:
                 "fitness": dict(ev["fitness"]),
                 "remeasure": {**ev["remeasure"], "seed": self.seed},
             }
-            if resampled:  # the paper's fixed sample stays unnamed: its spec is the one it had
-                spec["protocol"] = "resampled"
+            if protocol != "fixed":  # the paper's fixed sample keeps the spec it had
+                spec["protocol"] = protocol
+            if protocol == "raced":
+                spec["race"] = {k: int(v) for k, v in race.items()}
             seeds = {
                 "seed": spec["seed"],
                 "fitness_seed": ev["fitness"]["seed"],
