@@ -440,10 +440,10 @@ class GFWA:
 
     def _select(self, guide: np.ndarray, f_guide: float) -> None:
         # docs/evolution.md §1.2.4-5: elitist choice among {firework, sparks, guide}; the
-        # amplitude grows on a strict improvement, shrinks otherwise. On a tie the spark (told
-        # first) wins, and a candidate merely equal to the firework does not replace it.
-        # the sparks, then the guide, in the order of their values: a stable sort, so on a tie
-        # a spark wins over the guide and the earlier spark over the later
+        # amplitude grows on a strict improvement, shrinks otherwise. The candidates are
+        # ranked by a stable sort, so on a tie a spark (told first) wins over the guide and an
+        # earlier spark over a later; a candidate merely equal to the firework does not
+        # replace it.
         points = np.vstack([self.spark_points, guide[None, :]])
         values = np.append(self.spark_values, f_guide)
         order = np.argsort(values, kind="stable")
@@ -456,7 +456,7 @@ class GFWA:
         self.spark_points = self.spark_values = None
         if self.protocol == "fixed":
             i = int(order[0])
-            self._settle(points[i], float(values[i]), who[i], improved=values[i] < self.fx)
+            self._settle(points[i], float(values[i]), who[i], improved=bool(values[i] < self.fx))
         else:
             # docs/evolution.md §3.2: the best of 12 is biased low by its own selection, so it
             # is only a challenger until episodes it was not chosen on confirm it; "raced"
