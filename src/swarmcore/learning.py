@@ -440,7 +440,9 @@ def _sep_cma_run(
     Resumable from ``checkpoint`` by replaying the recorded fitness values (:class:`_Replayed`).
     The population is ``sparks + 1`` under the paper's fixed sample (GFWA's evaluations per
     generation) and ``sparks + 2`` under "resampled", where the mean is measured beside it:
-    the ``sparks + 3`` GFWA spends there, its challenger and firework included.
+    the ``sparks + 3`` GFWA spends there, its challenger and firework included. Under "raced"
+    it is ``sparks + 1``, measured with the mean on as many blocks as a GFWA generation's
+    evaluations pay for.
     """
     from .gfwa import generation_cost, minimize_sep_cma
 
@@ -505,7 +507,8 @@ def evolve(
     fitness episodes), the amplitude and, at the re-measured generations, the incumbent's mI,
     its 95% interval clustered by map (:func:`swarmcore.stats.mean_interval`) and dI on the
     fresh episodes. ``spec["protocol"]`` (absent: "fixed") is how candidates
-    are measured (docs/evolution.md §3).
+    are measured (docs/evolution.md §3), ``spec["race"]`` {challengers, blocks} the raced
+    protocol's confirmation (§3.6).
     """
     from .engine import simulate
     from .nets import load_weights, save_weights
