@@ -219,8 +219,10 @@ def test_raced_protocol_by_hand():
     assert opt.amplitude == pytest.approx(0.5 * 1.2 * 0.9, rel=1e-15)
 
 
-@pytest.mark.parametrize("protocol, kw", [("fixed", {}), ("resampled", {}),
-                                          ("raced", dict(challengers=3, confirm_blocks=4))])  # fmt: skip
+RACED = dict(challengers=3, confirm_blocks=4)
+
+
+@pytest.mark.parametrize("protocol, kw", [("fixed", {}), ("resampled", {}), ("raced", RACED)])
 def test_a_run_spends_exactly_the_budget_run_budget_names(protocol, kw):
     budget = gfwa.run_budget(protocol, 5, 11, **kw)
     opt = _drive(GFWA(np.zeros(4), budget=budget, amplitude=0.1, protocol=protocol, **kw),

@@ -10,8 +10,8 @@ import pytest
 import torch
 
 from swarmcore import learning
-from swarmcore.gfwa import run_budget
 from swarmcore.errors import ParameterError
+from swarmcore.gfwa import run_budget
 from swarmcore.nets import FNN, Weights, load_weights, save_weights
 from swarmcore.world import World
 
@@ -232,8 +232,8 @@ def test_a_killed_resampled_evolution_resumes_to_the_same_rnse_on_blocks_never_r
 ):
     src = save_weights(tmp_path / "rns.pt", tiny_weights(1))
     race = {"challengers": 2, "blocks": 3}
-    sp = {**spec(optimiser, 3), "protocol": protocol, "race": race,
-          "budget": run_budget(protocol, 3, 4, 2, 3) if protocol == "raced" else 2 + 3 * 7}  # fmt: skip
+    budget = run_budget(protocol, 3, 4, 2, 3) if protocol == "raced" else 2 + 3 * 7
+    sp = {**spec(optimiser, 3), "protocol": protocol, "race": race, "budget": budget}
     real = learning._Fitness.__call__
     calls: dict = {"blocks": [], "die": None}
 
