@@ -124,6 +124,25 @@ def test_schedule_keys_do_not_make_a_config_another(tmp_path):
     }
 
 
+def test_the_race_settings_make_a_config_another_only_under_the_raced_protocol(tmp_path):
+    config = {"seed": 0, "evolve": {"protocol": "fixed", "race": {"challengers": 3, "blocks": 10}}}
+    ref = _reference(tmp_path, config)
+    ROWS.to_csv(tmp_path / "ours.csv", index=False)
+    args = ([tmp_path / "ours.csv"], ["table4"], ref)
+    outs = (tmp_path / "v.csv", tmp_path / "v.md")
+    unused = {"seed": 0, "evolve": {"protocol": "fixed", "race": {"challengers": 1, "blocks": 2}}}
+    assert verify(*args, comparable_config(unused), *outs) == {"table4": "identical"}
+    # under the raced protocol the same change is another config
+    raced = {"seed": 0, "evolve": {"protocol": "raced", "race": {"challengers": 3, "blocks": 10}}}
+    (tmp_path / "raced").mkdir()
+    args = ([tmp_path / "ours.csv"], ["table4"], _reference(tmp_path / "raced", raced))
+    assert verify(*args, comparable_config(raced), *outs) == {"table4": "identical"}
+    other = {"seed": 0, "evolve": {"protocol": "raced", "race": {"challengers": 1, "blocks": 2}}}
+    assert verify(*args, comparable_config(other), *outs) == {
+        "table4": "not comparable (another config)"
+    }
+
+
 def test_a_stage_beyond_the_paper_changes_the_config_only_through_its_strategy(tmp_path):
     config = {"seed": 0, "strategies": ["pfsms", "rns"], "dagger": {"rounds": 2}}
     ref = _reference(tmp_path, config)

@@ -209,10 +209,14 @@ def comparable_config(
     config: Mapping[str, Any], beyond_sweeps: tuple[str, ...] = ()
 ) -> dict[str, Any]:
     """``config`` without what cannot change a table of the paper: the keys that choose a
-    schedule (:data:`SCHEDULE_KEYS`), the stages beyond the paper (:data:`BEYOND_STAGES`) and
-    the lists of the sweeps beyond the paper (``sweeps.<name>`` for ``beyond_sweeps``). Two
-    builds whose comparable configs are equal must agree on every table of the paper."""
+    schedule (:data:`SCHEDULE_KEYS`), the stages beyond the paper (:data:`BEYOND_STAGES`), the
+    lists of the sweeps beyond the paper (``sweeps.<name>`` for ``beyond_sweeps``) and the
+    raced protocol's settings under another protocol (``evolve.race``). Two builds whose
+    comparable configs are equal must agree on every table of the paper."""
     c = json.loads(json.dumps(config, default=str))
+    evolve = c.get("evolve")
+    if isinstance(evolve, dict) and evolve.get("protocol") != "raced":
+        evolve.pop("race", None)
     paths = [*SCHEDULE_KEYS, *BEYOND_STAGES, *(("sweeps", name) for name in beyond_sweeps)]
     for path in paths:
         node = c
