@@ -125,6 +125,16 @@ def _check_seed(seed: Any) -> int:
     return int(seed)
 
 
+def _check_race_count(name: str, value: Any, protocol: str) -> int:
+    """A count of the raced protocol (challengers, blocks): an integer >= 1, and 1 under the
+    other protocols, which race one candidate on one block."""
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ParameterError(f"{name} must be an integer >= 1, got {value!r}")
+    if protocol != "raced" and value != 1:
+        raise ParameterError(f"{name}={value!r} needs protocol 'raced' (the others use 1)")
+    return int(value)
+
+
 def _check_positive(name: str, value: Any) -> float:
     try:
         v = float(value)
@@ -264,16 +274,12 @@ class GFWA:
             # two sparks at least, or the best and worst sets of the guiding vector coincide
             raise ParameterError(f"sparks must be an integer >= 2, got {sparks!r}")
         self.sparks = int(sparks)
-        for name, v in (("challengers", challengers), ("confirm_blocks", confirm_blocks)):
-            if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
-                raise ParameterError(f"{name} must be an integer >= 1, got {v!r}")
-            if protocol != "raced" and v != 1:
-                raise ParameterError(f"{name}={v!r} needs protocol 'raced' (others race 1 on 1)")
-        if challengers > sparks + 1:
+        self.challengers = _check_race_count("challengers", challengers, protocol)
+        self.confirm_blocks = _check_race_count("confirm_blocks", confirm_blocks, protocol)
+        if self.challengers > self.sparks + 1:
             raise ParameterError(
                 f"challengers must be at most sparks + 1 = {sparks + 1}, got {challengers!r}"
             )
-        self.challengers, self.confirm_blocks = int(challengers), int(confirm_blocks)
         try:
             self.sigma = float(sigma)
         except (TypeError, ValueError):
@@ -757,10 +763,7 @@ def minimize_sep_cma(
     seed = _check_seed(seed)
     if protocol not in PROTOCOLS:
         raise ParameterError(f"protocol must be one of {PROTOCOLS}, got {protocol!r}")
-    if isinstance(blocks, bool) or not isinstance(blocks, int | np.integer) or blocks < 1:
-        raise ParameterError(f"blocks must be an integer >= 1, got {blocks!r}")
-    if protocol != "raced" and blocks != 1:
-        raise ParameterError(f"blocks={blocks!r} needs protocol 'raced' (others measure on 1)")
+    blocks = _check_race_count("blocks", blocks, protocol)
     resampled = protocol != "fixed"
     # pycma treats seed 0 as "seed from the clock"; derive a fixed non-zero seed instead.
     cma_seed = int(np.random.SeedSequence(seed).generate_state(1)[0]) % (2**31 - 2) + 1
