@@ -99,8 +99,11 @@ train:
     # those of every earlier build; of the 2000 / 4000 / 5000 grids none keeps it (docs/deviations.md).
     eval_every: 3000
     sae_steps: 2000
-# Episodes per network for Table 3 and the choice of RNS (the paper: 3000).
+# Episodes per network for Table 3 and the choice of RNS (the paper: 3000), on maps of a seed
+# of their own: on the sweeps' 50-robot episodes RNS would be chosen on Table 4's own cell,
+# and its luck there would read as RNSE's loss (docs/evolution.md §3.7).
 table3:
+  seed: 3
   maps: 40
   runs_per_map: 25
 # RNS is the best network of this type by simulated mI (§4.2.4).
@@ -112,8 +115,10 @@ evolve:
   # How candidates are measured (docs/evolution.md §3): fixed, the paper's reading (one sample
   # for the whole run), or beyond the paper resampled (fresh episodes for every measurement,
   # a challenger confirmed beside the firework before it is accepted) or raced (the best few
-  # sparks confirmed beside the firework on `race.blocks` fresh blocks).
-  protocol: fixed
+  # sparks confirmed beside the firework on `race.blocks` fresh blocks). Raced, beyond the
+  # paper: on one fixed sample the evolution learns its sample (§3.1); raced, it measured
+  # 1-2.4% below RNS on maps nobody chose anything on, at 3.7 times the episodes (§3.6).
+  protocol: raced
   # Under raced: how many of a generation's best candidates race the firework, and on how many
   # fresh fitness blocks (10 x 50 episodes: a paired difference to about +-1.7, §3.6).
   race: {challengers: 3, blocks: 10}

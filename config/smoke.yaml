@@ -31,6 +31,7 @@ table3: {maps: 4, runs_per_map: 5}
 evolve:
   optimisers: [gfwa]
   generations: 1
+  race: {challengers: 2, blocks: 2}
   fitness: {maps: 2, runs_per_map: 2}
   remeasure: {maps: 2, runs_per_map: 2, points: 2}
 # DAgger (target dagger, not in `all`) at toy scale: two rounds of 2000 states, short fine-tunings.

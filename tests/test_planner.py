@@ -442,7 +442,7 @@ def test_every_job_says_what_it_computes():
     assert fig6.endswith(": Fig. 6: mI with various population sizes (10 targets)")
     evolve = next(a for a in p.store if a.rule == "evolve")
     assert "by gfwa" in lines[evolve.full_key] and lines[evolve.full_key].endswith("(Fig. 5)")
-    assert "fitness episodes, fixed" in lines[evolve.full_key]
+    assert "fitness episodes, fresh for each measurement, the best raced" in lines[evolve.full_key]
 
 
 re_item = re.compile(r"(Table|Fig\.) \d+")

@@ -334,11 +334,19 @@ properties:
   table3:
     description: >
       Episodes with which every network is simulated for Table 3 and the choice of RNS (50
-      robots, 10 targets, the maps of 'seed'); the paper uses 3000.
+      robots, 10 targets); the paper uses 3000.
     type: object
     additionalProperties: false
-    required: [maps, runs_per_map]
+    required: [seed, maps, runs_per_map]
     properties:
+      seed:
+        description: >
+          Seed of their maps and runs, one of their own: RNS is the network that scores best
+          on them, and a winner scored on the sweeps' own episodes would carry that choice's
+          luck into Table 4's cells (docs/evolution.md §3.7). Range 0 to 2**32 - 1.
+        type: integer
+        minimum: 0
+        maximum: 4294967295
       maps: {type: integer, minimum: 1, maximum: 10000, description: Maps. Range 1 to 10000.}
       runs_per_map:
         type: integer

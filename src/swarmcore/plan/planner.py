@@ -199,19 +199,21 @@ class Planner:
         *,
         weights: store.Artefact | None = None,
         eps: Mapping[str, int] | None = None,
+        seed: int | None = None,
     ) -> store.Artefact:
-        """One strategy in one world on the sweeps' episodes (or ``eps``); a learned strategy
-        reads its network (``weights``, by default the stage that makes it)."""
+        """One strategy in one world on the sweeps' episodes (or ``eps`` of ``seed``); a
+        learned strategy reads its network (``weights``, by default the stage that makes it)."""
         eps = dict(self.episodes if eps is None else eps)
+        seed = self.seed if seed is None else int(seed)
         params = {
             "strategy": strategy,
             "strategy_params": self.strategies.get(strategy, {}),
             "world": world,
-            "seed": self.seed,
+            "seed": seed,
             **eps,
         }
         seeds = {
-            "seed": self.seed,
+            "seed": seed,
             **eps,
             "derivation": "map m: SeedSequence(seed, spawn_key=(0, m)); run r on map m: "
             "SeedSequence(seed, spawn_key=(1, m, r)) (swarmcore.rng)",
@@ -290,7 +292,9 @@ class Planner:
         ]
         t3 = config["table3"]
         eps = {"maps": int(t3["maps"]), "runs_per_map": int(t3["runs_per_map"]), "first_map": 0}
-        evals = [self.cell("mlp", self.world(), weights=a, eps=eps) for a in trainings]
+        evals = [
+            self.cell("mlp", self.world(), weights=a, eps=eps, seed=t3["seed"]) for a in trainings
+        ]
         summaries = [store.Output(a, "summary") for a in trainings]
         for table in reg.items(reg.NetworkTable):
             self.plan.tables[table.name] = self.add(
@@ -360,8 +364,8 @@ class Planner:
             **{k: dg[k] for k in ("rounds", "samples", "per_episode", "mode", "steps", "seed")},
             # the stage's own torch threads, not stage 1's (it runs alone: docs/dagger.md §2)
             "threads": int(dg["threads"]),
-            # maps of the sweeps' seed that no sweep runs: RNS was chosen on the sweeps' own
-            # 50-robot episodes, and would carry that choice's winner's curse there
+            # maps of the sweeps' seed that no sweep runs, so that the rounds' evaluations never
+            # score a network on the episodes of a table it is published in
             "evaluation": {
                 "seed": self.seed,
                 "maps": int(ev["maps"]),
