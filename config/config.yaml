@@ -132,6 +132,16 @@ evolve:
   # The incumbent re-measured on the sweeps' maps (fresh to the optimiser) at 5 generations.
   remeasure: {maps: 20, runs_per_map: 10, points: 5}
 
+# --- Beyond the paper: Table 4's populations on held-out maps (target heldout) ---
+# Not in `all`. Table 4's 50-robot cell is the one earlier sessions tuned the training recipe
+# on (steps, Eq. 3's decay, the heading error: by RNS's value there), so it flatters RNS
+# against anything derived from it; these maps are of a seed that nothing was ever chosen on
+# (docs/evolution.md §3.7).
+heldout:
+  seed: 4
+  # Of `strategies`, those run on the held-out maps (the learned ones cost the most).
+  strategies: [pfsms, rns, rnse, rnsd]
+
 # --- Beyond the paper: DAgger on RNS's own states, RNSD (docs/dagger.md; target dagger) ---
 # Not in `all`: config/dagger.yaml adds rnsd to the strategies, and with it every table and
 # figure gets its column and curve.

@@ -13,6 +13,7 @@ import yaml
 from conftest import REPO
 
 from swarmcore import errors, metrics
+from swarmcore.metrics import order
 from swarmcore.plan import Plan, plan, registry, stages
 from swarmcore.world import World
 
@@ -41,27 +42,34 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     # population 2 + obstacles 2 + targets 2 + collect 2, the (50, 10, 10) world thrice, per
     # strategy; beyond the paper, the obstacle counts but 0 and 100 (the (50, 10, 10) world
     # without and with Fig. 9's obstacles) and the pushes but the default (Fig. 9's cell); plus
-    # one Table-3 evaluation per network
+    # one Table-3 evaluation per network; and the held-out sweep's populations for its
+    # strategies that are configured
     networks = len(cfg["train"]["types"]) * cfg["train"]["networks"]
+    held = [s for s in cfg["strategies"] if s in cfg["heldout"]["strategies"]]
     counts = set(cfg["sweeps"]["obstacle_count"]) - {0, cfg["obstacles"]}
     pushes = set(cfg["sweeps"]["obstacle_push"]) - {World().obstacle_push}
     looks = set(cfg["sweeps"]["obstacle_lookahead"]) - {World().obstacle_lookahead}
     assert len(pushes) == len(cfg["sweeps"]["obstacle_push"]) - 1 and len(looks) == 2
     assert (
         len(p.store.keys("cell"))
-        == (6 + len(counts) + len(pushes) + len(looks)) * len(cfg["strategies"]) + networks
+        == (6 + len(counts) + len(pushes) + len(looks)) * len(cfg["strategies"])
+        + networks
+        + len(held) * len(cfg["sweeps"]["population"])
     )
     assert len(p.store.keys("train")) == networks
     paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
                     "fig9_effect"}  # fmt: skip
     beyond_sweeps = [t.name for t in registry.TARGETS if t.beyond and t.sweeps]
-    beyond = {t for n in beyond_sweeps for t in (n, f"{n}_effect")} | {"dagger"}
+    effects = [n for n in beyond_sweeps if n != "heldout"]
+    beyond = {t for n in effects for t in (n, f"{n}_effect")} | {"dagger", "heldout"}
     assert "obstacle_push_effect" in beyond and "obstacle_lookahead" in beyond
     tables = paper_tables | beyond
     assert set(p.tables) == tables  # no rank-sum tables without RNS or RNSE in the sweeps
     with_rnse = plan(dict(cfg, strategies=["pfsms", "rnse"]), repo=REPO)
     paper_sweeps = [s for s in registry.SWEEPS if s not in registry.BEYOND_SWEEPS]
-    assert set(with_rnse.tables) == tables | {f"wilcoxon_{s}" for s in paper_sweeps}
+    # the rank-sum tests of every paper sweep, and of the held-out sweep (beyond the paper)
+    wilcoxon = {f"wilcoxon_{s}" for s in [*paper_sweeps, "heldout"]}
+    assert set(with_rnse.tables) == tables | wilcoxon
     assert "results/tables/wilcoxon_population.csv" in with_rnse.files("table4")
     assert "results/tables/table3.csv" in p.files("all")
     assert p.files("report") == ["results/report/index.html"]
@@ -74,7 +82,8 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     for target in registry.BEYOND_TARGETS:
         extra = p.files(target)
         assert f"results/figures/{target}.png" in extra
-        assert f"results/tables/{target}_effect.md" in extra or target == "dagger"
+        own = {"dagger": "dagger.csv", "heldout": "heldout.md"}.get(target, f"{target}_effect.md")
+        assert f"results/tables/{own}" in extra
         assert not set(extra) & set(p.files("all"))
     assert set(p.files("dagger")) == {
         "results/tables/dagger.csv",
@@ -131,7 +140,11 @@ def test_default_config_runs_1000_episodes_per_cell_and_the_papers_settings():
     # per strategy: 8 populations x 2 environments + 8 target counts + 8 collection times
     # - 2 shared cells, + 4 obstacle counts beyond the paper (its 0 and 100 are shared) + 4
     # pushes (the default 1.5 is Fig. 9's) + 2 look-aheads (the default 1 is Fig. 9's); and one
-    # evaluation (strategy mlp) per trained network
+    # evaluation (strategy mlp) per trained network; 8 populations on the held-out maps for
+    # each of the held-out sweep's strategies
+    held = [s for s in cfg["strategies"] if s in cfg["heldout"]["strategies"]]
+    assert len([c for c in cells if c["seed"] == cfg["heldout"]["seed"]]) == 8 * len(held)
+    cells = [c for c in cells if c["seed"] != cfg["heldout"]["seed"]]
     sweep_cells = [c for c in cells if c["strategy"] != "mlp"]
     assert cfg["sweeps"]["obstacle_count"] == [0, 100, 300, 1000, 3000, 10000]
     assert cfg["sweeps"]["obstacle_push"] == [0.5, 1.5, 3, 5, 10]
@@ -285,6 +298,69 @@ def test_learned_strategies_read_the_networks_of_their_stage():
     assert all(c.params["strategy"] == "mlp" for c in rns_select.inputs["cells"])
 
 
+def test_rns_is_chosen_on_episodes_of_table3s_own_seed_and_no_sweep_cell_shares_them():
+    """The selection's simulations (Table 3's cells) are on ``table3.seed``, every sweep cell on
+    the sweeps' seed: RNS is never chosen on the episodes it is published on."""
+    cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse"])
+    assert cfg["table3"]["seed"] != cfg["seed"]
+
+    def planned(config):
+        p = plan(config, repo=REPO)
+        (select,) = [p.store.get("select", k) for k in p.store.keys("select")]
+        sweep_cells = {
+            p.store.get("cell", k).full_key: p.store.get("cell", k)
+            for k in p.store.keys("cell")
+            if p.store.get("cell", k).params["strategy"] != "mlp"
+        }
+        return select, sweep_cells
+
+    select, sweep_cells = planned(cfg)
+    assert {c.params["seed"] for c in select.inputs["cells"]} == {cfg["table3"]["seed"]}
+    assert {c.seeds["seed"] for c in select.inputs["cells"]} == {cfg["table3"]["seed"]}
+    assert {c.params["seed"] for c in sweep_cells.values()} == {
+        cfg["seed"],
+        cfg["heldout"]["seed"],
+    }
+    # another seed for Table 3 re-keys the choice of RNS and what reads it, not PFSMS's cells
+    other = dict(cfg, table3={**cfg["table3"], "seed": cfg["table3"]["seed"] + 10})
+    select2, sweep_cells2 = planned(other)
+    assert select2.full_key != select.full_key
+    pfsms = {k for k, c in sweep_cells.items() if c.params["strategy"] == "pfsms"}
+    assert pfsms and pfsms <= set(sweep_cells2)
+    assert not {k for k, c in sweep_cells.items() if c.params["strategy"] == "rns"} & set(
+        sweep_cells2
+    )
+
+
+def test_the_heldout_sweep_runs_its_strategies_on_its_seed_and_stays_out_of_verify():
+    """Target heldout: Table 4's populations on the maps of ``heldout.seed``, for the
+    strategies of both lists; its tables are in neither ``verify`` nor the report, and the
+    population list it shares stays in the comparable config."""
+    cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "tfs", "rns", "rnse"])
+    cfg["heldout"] = {"seed": 7, "strategies": ["rnse", "pfsms", "rnsd", "rns"]}
+    p = plan(cfg, repo=REPO)
+    table = p.tables["heldout"]
+    cells = table.inputs["cells"]
+    assert [c.params["strategy"] for c in cells] == [
+        s for s in order(["pfsms", "rns", "rnse"]) for _ in cfg["sweeps"]["population"]
+    ]
+    assert [c.params["world"]["robots"] for c in cells[:2]] == cfg["sweeps"]["population"]
+    assert {c.params["seed"] for c in cells} == {7}
+    # Table 4's cells are the sweeps' seed's: none is shared
+    assert not {c.full_key for c in cells} & {
+        c.full_key for c in p.tables["table4"].inputs["cells"]
+    }
+    assert "results/tables/wilcoxon_heldout.csv" in p.targets["heldout"]
+    assert not {"heldout", "wilcoxon_heldout"} & set(p.verify.params["names"])
+    assert not any("heldout" in f for f in p.files("all"))
+    config = p.verify.params["config"]
+    assert "heldout" not in config and config["sweeps"]["population"] == [50, 100]
+    # another held-out seed changes no artefact that verify reads
+    again = plan(dict(cfg, heldout={**cfg["heldout"], "seed": 8}), repo=REPO)
+    assert again.verify.full_key == p.verify.full_key
+    assert again.tables["heldout"].full_key != table.full_key
+
+
 def test_the_evolution_protocol_sets_the_budget_and_only_resampled_is_named_in_the_spec():
     """Only the protocols beyond the paper are named (and raced's race with it)."""
     cfg = dict(load_config("smoke.yaml"), strategies=["pfsms", "rns", "rnse"])
@@ -316,6 +392,14 @@ def test_learning_config_errors_name_the_key():
     bad_fit = {**cfg["evolve"], "fitness": {**cfg["evolve"]["fitness"], "seed": cfg["seed"]}}
     with pytest.raises(errors.ConfigError, match="evolve.fitness.seed"):
         plan(dict(cfg, evolve=bad_fit), repo=REPO)
+    # every set of maps has a seed of its own: Table 3's (RNS's choice), the held-out sweep's
+    with pytest.raises(errors.ConfigError, match=r"table3.seed: 0 is also 'seed'; RNS would"):
+        plan(dict(cfg, table3={**cfg["table3"], "seed": cfg["seed"]}), repo=REPO)
+    fit = cfg["evolve"]["fitness"]["seed"]
+    with pytest.raises(errors.ConfigError, match=f"heldout.seed: {fit} is also 'evolve.fitness"):
+        plan(dict(cfg, heldout={**cfg["heldout"], "seed": fit}), repo=REPO)
+    with pytest.raises(errors.ConfigError, match="heldout.strategies: 'rnx' is not a swarmcore"):
+        plan(dict(cfg, heldout={**cfg["heldout"], "strategies": ["pfsms", "rnx"]}), repo=REPO)
     many = {**cfg["evolve"], "protocol": "raced", "race": {"challengers": 13, "blocks": 2}}
     with pytest.raises(errors.ConfigError, match=r"evolve.race.challengers: 13 is more than "):
         plan(dict(cfg, evolve={**many, "sparks": 11}), repo=REPO)

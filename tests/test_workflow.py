@@ -519,6 +519,33 @@ def test_the_obstacle_count_target_beyond_the_paper_builds_alone(built, tmp_path
     assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}  # nor in the report
 
 
+def test_the_heldout_target_beyond_the_paper_runs_table4s_populations_on_other_maps(built):
+    repo, configs = built["repo"], ["config/smoke.yaml"]
+    # of heldout.strategies only those the smoke configures (pfsms), at both populations; no
+    # rank-sum tests without RNS or RNSE
+    counts = job_counts(smk(repo, "-n", "heldout", configs=configs))
+    assert counts == {
+        "cell": len(SMOKE["sweeps"]["population"]),
+        "sweep_table": 1,
+        "sweep_figure": 1,
+        "markdown": 1,
+        "publish_table": 1,
+        "publish_markdown": 1,
+        "publish_figure": 1,
+        "heldout": 1,
+    }
+    r = smk(repo, "heldout", configs=configs)
+    assert r.returncode == 0, output(r)[-3000:]
+    held = pd.read_csv(repo / "results/tables/heldout.csv").set_index(["strategy", "value"])
+    table4 = pd.read_csv(repo / "results/tables/table4.csv").set_index(["strategy", "value"])
+    assert list(held.index) == list(table4.index)
+    # the same worlds on other maps: no population gives Table 4's episodes again
+    assert (held["mI"] != table4["mI"]).all()
+    assert (repo / "results/figures/heldout.png").is_file()
+    assert "held-out maps" in (repo / "results/tables/heldout.md").read_text()
+    assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}
+
+
 def test_the_obstacle_rule_targets_beyond_the_paper_build_alone(built, tmp_path):
     repo = built["repo"]
     override = tmp_path / "rule.yaml"

@@ -200,9 +200,10 @@ def verify(
 
 #: Config keys that choose a schedule, not a number (docs/reproducibility.md §1, §3).
 SCHEDULE_KEYS = (("workers",), ("train", "threads"), ("train", "group"))
-#: Config sections of stages beyond the paper whose results reach a table of the paper only
-#: as a strategy of their own in ``strategies`` (rnsd: ``dagger``), which that list then says.
-BEYOND_STAGES = (("dagger",),)
+#: Config sections beyond the paper whose results reach a table of the paper only as a
+#: strategy of their own in ``strategies`` (rnsd: ``dagger``), which that list then says, or
+#: not at all (``heldout``: a sweep of its own).
+BEYOND_STAGES = (("dagger",), ("heldout",))
 
 
 def comparable_config(

@@ -8,7 +8,8 @@ description: >
 type: object
 additionalProperties: false
 required: [seed, strategies, strategy_params, maps, runs_per_map, max_iters, workers, defaults,
-           grid_spacing, obstacles, sweeps, dataset, train, table3, select, evolve, dagger]
+           grid_spacing, obstacles, sweeps, dataset, train, table3, select, evolve, heldout,
+           dagger]
 
 $defs:
   settings:
@@ -446,6 +447,35 @@ properties:
           maps: {type: integer, minimum: 2, maximum: 10000, description: "Maps (at least 2: the interval is clustered by map)."}
           runs_per_map: {type: integer, minimum: 1, maximum: 10000, description: Runs per map.}
           points: {type: integer, minimum: 2, maximum: 1000, description: Generations re-measured.}
+
+  heldout:
+    description: >
+      Beyond the paper (target heldout, not in `all`): Table 4's populations (sweeps.population)
+      on the maps of a seed of their own, which no stage and no choice of the training recipe
+      ever scored a network on, with the rank-sum tests of RNS and RNSE.
+    type: object
+    additionalProperties: false
+    required: [seed, strategies]
+    properties:
+      seed:
+        description: >
+          Seed of the held-out maps and runs; one that no other key of the config uses.
+          Range 0 to 2**32 - 1.
+        type: integer
+        minimum: 0
+        maximum: 4294967295
+      strategies:
+        description: >
+          The strategies run on the held-out maps, of those in `strategies` (the others in
+          this list are skipped: config/dagger.yaml's rnsd joins when it is configured).
+          1 to 16 distinct ids.
+        type: array
+        minItems: 1
+        maxItems: 16
+        uniqueItems: true
+        items:
+          type: string
+          pattern: "^[a-z][a-z0-9_]{0,31}$"
 
   dagger:
     description: >

@@ -32,6 +32,12 @@ def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
             raise ConfigError(
                 f"strategy_params: {name!r} is not in strategies {config['strategies']}"
             )
+    known = ", ".join(sorted(set(REGISTRY) - {"mlp"}) + sorted(LEARNED))
+    for name in (config.get("heldout") or {}).get("strategies", []):
+        if name == "mlp" or (name not in REGISTRY and name not in LEARNED):
+            raise ConfigError(
+                f"heldout.strategies: {name!r} is not a swarmcore strategy (known: {known})"
+            )
     for name in config["strategies"]:
         if name in LEARNED:
             if overrides.get(name):
@@ -47,7 +53,6 @@ def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
                 "(trained), 'rnse' (evolved) and 'rnsd' (DAgger)"
             )
         if name not in REGISTRY:
-            known = ", ".join(sorted(set(REGISTRY) - {"mlp"}) + sorted(LEARNED))
             raise ConfigError(f"strategies: {name!r} is not a swarmcore strategy (known: {known})")
         try:
             out[name] = dict(make(name, **(overrides.get(name) or {})).params)
@@ -57,22 +62,31 @@ def check_strategies(config: Mapping[str, Any]) -> dict[str, dict[str, Any]]:
 
 
 def check_learning(config: Mapping[str, Any]) -> None:
-    """The seeds of stages 1 and 2 differ from the sweeps' (a network scored on the maps it
-    learnt from would be flattered), the training recipe is one swarmcore can run, and the
+    """The seeds of the maps of stages 1 and 2 and of the held-out sweep differ from the
+    sweeps' and from each other, the training recipe is one swarmcore can run, and the
     network type RNS is chosen from is trained; a race has no more challengers than a
     generation has candidates."""
     from ..learning import train_config
 
-    if int(config["dataset"]["seed"]) == int(config["seed"]):
-        raise ConfigError(
-            f"dataset.seed: {config['dataset']['seed']} is also 'seed'; the networks would be "
-            "scored on the maps they were trained on (use another seed)"
-        )
-    if int(config["evolve"]["fitness"]["seed"]) == int(config["seed"]):
-        raise ConfigError(
-            "evolve.fitness.seed: equal to 'seed'; RNSE would be measured on its fitness maps "
-            "(use another seed)"
-        )
+    # Each set of maps is drawn from a seed of its own: a network scored on the maps it learnt
+    # from, was chosen on or evolved on would be flattered there (docs/evolution.md §3.7).
+    uses = {
+        "dataset.seed": "the networks would be scored on the maps they were trained on",
+        "table3.seed": "RNS would be chosen on the episodes it is published on",
+        "evolve.fitness.seed": "RNSE would be measured on its fitness maps",
+        "heldout.seed": "the held-out maps would not be held out",
+    }
+    seen = {"seed": int(config["seed"])}
+    for key, why in uses.items():
+        node: Any = config
+        for k in key.split("."):
+            node = node.get(k) if isinstance(node, Mapping) else None
+        if node is None:
+            continue
+        other = next((o for o, v in seen.items() if v == int(node)), None)
+        if other is not None:
+            raise ConfigError(f"{key}: {node} is also {other!r}; {why} (use another seed)")
+        seen[key] = int(node)
     ev = config["evolve"]
     if ev["protocol"] == "raced" and ev["race"]["challengers"] > ev["sparks"] + 1:
         raise ConfigError(

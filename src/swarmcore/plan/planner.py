@@ -402,14 +402,18 @@ class Planner:
     def sweep(self, sw: reg.Sweep) -> store.Artefact:
         """Every strategy at every setting of a sweep, and their tidy table."""
         values = [sw.value_type(v) for v in self.config["sweeps"][sw.config_list]]
+        strategies, seed = order(list(self.strategies)), None
+        if sw.heldout:
+            held = self.config["heldout"]
+            strategies, seed = [s for s in strategies if s in held["strategies"]], held["seed"]
         cells = []
-        for s in order(list(self.strategies)):
+        for s in strategies:
             for v in values:
                 world = self.world(obstacles=int(self.config["obstacles"]) if sw.obstacles else 0)
                 if sw.world_key in world or v != setting_value(world, sw.world_key):
                     world[sw.world_key] = v
                 where = f"sweeps.{sw.config_list}: {v}"
-                cells.append(self.cell(s, self.checked(world, where)))
+                cells.append(self.cell(s, self.checked(world, where), seed=seed))
         params = {
             "sweep": sw.name,
             "setting": sw.setting,
@@ -576,7 +580,8 @@ class Planner:
 
     def _paper(self, d: Mapping[str, store.Artefact]) -> dict[str, store.Artefact]:
         """The entries of ``d`` that belong to the paper's targets (not those beyond it)."""
-        beyond = [i.name for t in reg.TARGETS if t.beyond for i in t.items]
+        beyond = {i.name for t in reg.TARGETS if t.beyond for i in t.items}
+        beyond |= {f"wilcoxon_{s}" for s in reg.BEYOND_SWEEPS}
         return {n: a for n, a in sorted(d.items()) if n not in beyond}
 
     def verify(self) -> store.Artefact:
@@ -647,8 +652,15 @@ class Planner:
 
 #: The default config, relative to the checkout: the scale of the paper's comparisons.
 DEFAULT_CONFIG = "config/config.yaml"
-#: The config lists of the sweeps beyond the paper (they change no table of the paper).
-BEYOND_SWEEPS = tuple(sw.config_list or sw.name for t in reg.TARGETS if t.beyond for sw in t.sweeps)
+#: The config lists that only sweeps beyond the paper read (they change no table of the
+#: paper; the held-out sweep reads the population sweep's list, which stays).
+BEYOND_SWEEPS = tuple(
+    sw.config_list
+    for t in reg.TARGETS
+    if t.beyond
+    for sw in t.sweeps
+    if sw.config_list not in {s.config_list for u in reg.TARGETS if not u.beyond for s in u.sweeps}
+)
 
 
 def group_types(networks: list[str]) -> set[str]:

@@ -31,6 +31,9 @@ class Sweep:
     value_type: type = int  # of the settings in the config list
     config_list: str = ""  # the key under config["sweeps"] that lists them; default: name
     paper_settings: tuple[int, ...] = ()  # the settings the paper prints a row for
+    # beyond the paper: on the maps of config heldout.seed, for the strategies of
+    # heldout.strategies only
+    heldout: bool = False
 
     def __post_init__(self) -> None:
         if not self.config_list:
@@ -391,6 +394,38 @@ TARGETS: tuple[Target, ...] = (
         ),
         beyond=True,
     ),
+    # Beyond the paper: Table 4's populations on maps that no stage and no choice of the
+    # training recipe ever scored a network on (Table 4's 50-robot cell is the one the recipe
+    # was tuned on: docs/evolution.md §3.6-3.7), with the rank-sum tests.
+    Target(
+        "heldout",
+        "Beyond the paper, not in `all`: Table 4's populations on maps of a seed nothing was "
+        "chosen on (heldout.seed), for the strategies of heldout.strategies, with the rank-sum "
+        "tests of RNS and RNSE.",
+        (
+            SweepTable(
+                "heldout", "heldout", "Beyond the paper: population 25-200 on held-out maps", True
+            ),
+            SweepFigure(
+                "heldout",
+                "heldout",
+                "mI",
+                "Beyond the paper: mI with various population sizes on held-out maps (10 targets)",
+                bound=True,
+            ),
+        ),
+        (
+            Sweep(
+                "heldout",
+                "robots",
+                "population",
+                "population size (held-out maps)",
+                config_list="population",
+                heldout=True,
+            ),
+        ),  # fmt: skip
+        beyond=True,
+    ),
     # Beyond the paper: how many obstacles it takes for the avoidance rule to cost anything.
     beyond_sweep(
         "obstacle_count",
@@ -439,7 +474,7 @@ BY_NAME: dict[str, Target] = {t.name: t for t in TARGETS}
 SWEEPS: dict[str, Sweep] = {s.name: s for t in TARGETS for s in t.sweeps}
 #: Targets beyond the paper: built when named, not by `all`, and not in the report.
 BEYOND_TARGETS: tuple[str, ...] = tuple(t.name for t in TARGETS if t.beyond)
-#: Sweeps introduced by a target beyond the paper (no rank-sum tests, no report).
+#: Sweeps introduced by a target beyond the paper (not in the report, nor in `verify`).
 BEYOND_SWEEPS: frozenset[str] = frozenset(s.name for t in TARGETS if t.beyond for s in t.sweeps)
 
 
