@@ -50,12 +50,9 @@ def test_plan_of_the_smoke_config_shares_cells_between_sweeps():
     pushes = set(cfg["sweeps"]["obstacle_push"]) - {World().obstacle_push}
     looks = set(cfg["sweeps"]["obstacle_lookahead"]) - {World().obstacle_lookahead}
     assert len(pushes) == len(cfg["sweeps"]["obstacle_push"]) - 1 and len(looks) == 2
-    assert (
-        len(p.store.keys("cell"))
-        == (6 + len(counts) + len(pushes) + len(looks)) * len(cfg["strategies"])
-        + networks
-        + len(held) * len(cfg["sweeps"]["population"])
-    )
+    assert len(p.store.keys("cell")) == (6 + len(counts) + len(pushes) + len(looks)) * len(
+        cfg["strategies"]
+    ) + networks + len(held) * len(cfg["sweeps"]["population"])
     assert len(p.store.keys("train")) == networks
     paper_tables = {"table3", "table4", "table5", "table6", "fig5", "fig9", "fig12", "fig15",
                     "fig9_effect"}  # fmt: skip
