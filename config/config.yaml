@@ -116,8 +116,9 @@ evolve:
   # for the whole run), or beyond the paper resampled (fresh episodes for every measurement,
   # a challenger confirmed beside the firework before it is accepted) or raced (the best few
   # sparks confirmed beside the firework on `race.blocks` fresh blocks). Raced, beyond the
-  # paper: on one fixed sample the evolution learns its sample (§3.1); raced, it measured
-  # 1-2.4% below RNS on maps nobody chose anything on, at 3.7 times the episodes (§3.6).
+  # paper: on one fixed sample the evolution learns its sample (§3.1); raced, RNSE measured
+  # 1.7-2.5% below RNS at 50 robots on three sets of maps nothing was chosen on (1.3% above
+  # it on Table 4's cell), at 4.4 times the fixed protocol's episodes (§3.6-3.7).
   protocol: raced
   # Under raced: how many of a generation's best candidates race the firework, and on how many
   # fresh fitness blocks (10 x 50 episodes: a paired difference to about +-1.7, §3.6).
