@@ -542,7 +542,9 @@ def test_the_heldout_target_beyond_the_paper_runs_table4s_populations_on_other_m
     # the same worlds on other maps: no population gives Table 4's episodes again
     assert (held["mI"] != table4["mI"]).all()
     assert (repo / "results/figures/heldout.png").is_file()
-    assert "held-out maps" in (repo / "results/tables/heldout.md").read_text()
+    md = (repo / "results/tables/heldout.md").read_text()
+    assert "held-out maps" in md and "the paper's" not in md  # no paper's values to compare
+    assert "Ours (the paper's, difference in %)" in (repo / "results/tables/table4.md").read_text()
     assert job_counts(smk(repo, "-n", "all", configs=configs)) == {}
 
 

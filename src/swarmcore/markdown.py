@@ -110,7 +110,9 @@ def markdown_table(
             if r["other"] in TESTED:
                 same.setdefault((r["other"], int(r["value"])), []).append(LABELS[r["strategy"]])
     strategies = order(df["strategy"].unique())
-    parts = [f"{title}\n\nOurs (the paper's, difference in %)."]
+    # a sweep beyond the paper (target heldout) has no paper's values to set beside ours
+    paper = df[["paper_mI", "paper_dI"]].notna().to_numpy().any()
+    parts = [f"{title}\n\n" + ("Ours (the paper's, difference in %)." if paper else "Ours.")]
     if wilcoxon is not None:
         parts[0] += " `= X`: no significant difference from X (two-sided rank-sum, 95%)."
     for metric in ("mI", "dI"):
