@@ -138,6 +138,8 @@ class Planner:
         self.learned: dict[str, store.Artefact] = {}
         self.sweep_tables: dict[str, store.Artefact] = {}
         self.slopes: dict[str, store.Artefact] = {}
+        #: The tables and figures the targets beyond the paper publish (set by :meth:`build`).
+        self.beyond: set[str] = set()
 
     # -- building blocks --------------------------------------------------------------------
 
@@ -564,6 +566,11 @@ class Planner:
             if item.figure:
                 figures.append(item.name)
             tables.extend(extra)
+        # what the targets beyond the paper publish (their rank-sum tests included) stays out
+        # of verify and the report
+        self.beyond = {
+            n for t in reg.TARGETS if t.beyond for names in published.get(t.name, ()) for n in names
+        }
         p.verify = self.verify()
         p.report = self.report()
         for t in reg.TARGETS:
@@ -580,9 +587,7 @@ class Planner:
 
     def _paper(self, d: Mapping[str, store.Artefact]) -> dict[str, store.Artefact]:
         """The entries of ``d`` that belong to the paper's targets (not those beyond it)."""
-        beyond = {i.name for t in reg.TARGETS if t.beyond for i in t.items}
-        beyond |= {f"wilcoxon_{s}" for s in reg.BEYOND_SWEEPS}
-        return {n: a for n, a in sorted(d.items()) if n not in beyond}
+        return {n: a for n, a in sorted(d.items()) if n not in self.beyond}
 
     def verify(self) -> store.Artefact:
         """This build's published tables of the paper against the reference build's
@@ -652,6 +657,7 @@ class Planner:
 
 #: The default config, relative to the checkout: the scale of the paper's comparisons.
 DEFAULT_CONFIG = "config/config.yaml"
+_PAPER_LISTS = {sw.config_list for t in reg.TARGETS if not t.beyond for sw in t.sweeps}
 #: The config lists that only sweeps beyond the paper read (they change no table of the
 #: paper; the held-out sweep reads the population sweep's list, which stays).
 BEYOND_SWEEPS = tuple(
@@ -659,7 +665,7 @@ BEYOND_SWEEPS = tuple(
     for t in reg.TARGETS
     if t.beyond
     for sw in t.sweeps
-    if sw.config_list not in {s.config_list for u in reg.TARGETS if not u.beyond for s in u.sweeps}
+    if sw.config_list not in _PAPER_LISTS
 )
 
 
