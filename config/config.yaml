@@ -123,7 +123,9 @@ evolve:
   # Under raced: how many of a generation's best candidates race the firework, and on how many
   # fresh fitness blocks (10 x 50 episodes: a paired difference to about +-1.7, §3.6).
   race: {challengers: 3, blocks: 10}
-  generations: 20
+  # 40 at the default scale since session 27 (20 before; the paper's 100 at its scale):
+  # RNSE on fresh maps 1.3% below RNS after 40, 0.6% after 20 (docs/evolution.md §3.8).
+  generations: 40
   sparks: 11
   amplitude: 0.003
   sigma: 0.2
