@@ -116,15 +116,15 @@ evolve:
   # for the whole run), or beyond the paper resampled (fresh episodes for every measurement,
   # a challenger confirmed beside the firework before it is accepted) or raced (the best few
   # sparks confirmed beside the firework on `race.blocks` fresh blocks). Raced, beyond the
-  # paper: on one fixed sample the evolution learns its sample (§3.1); raced, RNSE measured
-  # 1.7-2.5% below RNS at 50 robots on three sets of maps nothing was chosen on (1.3% above
-  # it on Table 4's cell), at 4.4 times the fixed protocol's episodes (§3.6-3.7).
+  # paper: on one fixed sample the evolution learns its sample (§3.1); raced for 40
+  # generations, RNSE measured 0.9-2.1% below RNS at 50 robots on Table 4's cell and two sets
+  # of maps nothing was chosen on, and below it at all 8 populations (§3.6-3.8).
   protocol: raced
   # Under raced: how many of a generation's best candidates race the firework, and on how many
   # fresh fitness blocks (10 x 50 episodes: a paired difference to about +-1.7, §3.6).
   race: {challengers: 3, blocks: 10}
-  # 40 at the default scale since session 27 (20 before; the paper's 100 at its scale):
-  # RNSE on fresh maps 1.3% below RNS after 40, 0.6% after 20 (docs/evolution.md §3.8).
+  # 40 at the default scale since session 27 (20 before; the paper's 100 at its scale): on
+  # maps of seed 5 RNSE was 1.3% below RNS after 40 generations, 0.6% after 20 (§3.8).
   generations: 40
   sparks: 11
   amplitude: 0.003
