@@ -117,8 +117,8 @@ evolve:
   # a challenger confirmed beside the firework before it is accepted) or raced (the best few
   # sparks confirmed beside the firework on `race.blocks` fresh blocks). Raced, beyond the
   # paper: on one fixed sample the evolution learns its sample (§3.1); raced for 40
-  # generations, RNSE measured 0.9-2.1% below RNS at 50 robots on Table 4's cell and two sets
-  # of maps nothing was chosen on, and below it at all 8 populations (§3.6-3.8).
+  # generations, RNSE measured 0.9-3.8% below RNS at 50 robots on five sets of maps (Table
+  # 4's cell among them), and below it at all 8 populations of Table 4 (§3.6-3.8).
   protocol: raced
   # Under raced: how many of a generation's best candidates race the firework, and on how many
   # fresh fitness blocks (10 x 50 episodes: a paired difference to about +-1.7, §3.6).
