@@ -28,7 +28,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from swarmcore.gfwa import GFWA
+from swarmcore.gfwa import GFWA, run_budget
+from swarmcore.learning import _Fitness, _race
 
 
 def rebuild(
@@ -47,16 +48,18 @@ def rebuild(
     recorded best after generation ``done``, the firework's value.
     """
     protocol = spec.get("protocol", "fixed")
-    kw: dict[str, Any] = {
-        "amplitude": float(spec["amplitude"]), "sparks": int(spec["sparks"]),
-        "sigma": float(spec["sigma"]), "seed": int(spec["seed"]), "protocol": protocol,
-    }  # fmt: skip
-    if protocol == "raced":
-        race = spec["race"]
-        kw.update(challengers=int(race["challengers"]), confirm_blocks=int(race["blocks"]))
-    per_generation = GFWA(x0, budget=10**9, **kw).per_generation
-    final = kw.get("confirm_blocks", 1) if protocol != "fixed" else 0
-    opt = GFWA(x0, budget=1 + per_generation * generations + final, **kw)
+    race = _race(spec)
+    budget = run_budget(protocol, generations, int(spec["sparks"]), **race)
+    opt = GFWA(
+        x0,
+        budget=budget,
+        amplitude=float(spec["amplitude"]),
+        sparks=int(spec["sparks"]),
+        sigma=float(spec["sigma"]),
+        seed=int(spec["seed"]),
+        protocol=protocol,
+        **race,
+    )
     for g in range(done):
         opt.rng.uniform(-amplitudes[g], amplitudes[g], size=(opt.sparks, opt.dim))
     opt.x = np.array(firework, dtype=np.float64)
@@ -84,7 +87,6 @@ def run_to(opt: GFWA, f: Any, on_generation: Any = None) -> GFWA:
 
 
 def main() -> None:
-    from swarmcore.learning import _Fitness
     from swarmcore.nets import load_weights, save_weights
     from swarmcore.world import World
 

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from swarmcore.gfwa import GFWA
+from swarmcore.gfwa import GFWA, run_budget
 
 _path = Path(__file__).resolve().parents[1] / "benchmarks" / "stage2_continue.py"
 _spec = importlib.util.spec_from_file_location("stage2_continue", _path)
@@ -28,9 +28,7 @@ def noisy(X: np.ndarray, block: int = 0, blocks: int = 1) -> np.ndarray:
 def run(spec: dict, generations: int) -> tuple[GFWA, list[np.ndarray]]:
     protocol = spec["protocol"]
     kw = {"challengers": 3, "confirm_blocks": 4} if protocol == "raced" else {}
-    probe = GFWA(np.zeros(6), budget=10**6, amplitude=spec["amplitude"], protocol=protocol, **kw)
-    final = probe.confirm_blocks if protocol != "fixed" else 0
-    opt = GFWA(np.zeros(6), budget=1 + probe.per_generation * generations + final,
+    opt = GFWA(np.zeros(6), budget=run_budget(protocol, generations, spec["sparks"], **kw),
                amplitude=spec["amplitude"], sparks=spec["sparks"], sigma=spec["sigma"],
                seed=spec["seed"], protocol=protocol, **kw)  # fmt: skip
     fireworks: list[np.ndarray] = []
